@@ -1,0 +1,55 @@
+cmake_minimum_required(VERSION 3.25)
+# VTK's CMake package needs the C language enabled.
+project(partrans VERSION 0.1.0 DESCRIPTION "Tracer transport by particles in gridded velocity fields"
+        LANGUAGES C CXX)
+
+option(PARTRANS_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(PARTRANS_BUILD_BENCH "Build the Google Benchmark programs" ON)
+option(PARTRANS_WARNINGS_AS_ERRORS "Treat compiler warnings as errors" OFF)
+option(PARTRANS_SANITIZE "Build with address and undefined-behaviour sanitizers" OFF)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release)
+endif()
+
+list(APPEND CMAKE_MODULE_PATH ${PROJECT_SOURCE_DIR}/cmake)
+include(PartransWarnings)
+
+find_package(OpenMP REQUIRED COMPONENTS CXX)
+find_package(fmt REQUIRED)
+find_package(spdlog REQUIRED)
+find_package(tomlplusplus REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(muparser REQUIRED)
+find_package(VTK 9 REQUIRED COMPONENTS CommonCore CommonDataModel IOXML IOLegacy)
+
+# Core: the method, header-only templates over the dimension; no I/O dependency.
+add_library(partrans_core INTERFACE)
+add_library(partrans::core ALIAS partrans_core)
+target_include_directories(partrans_core INTERFACE
+  $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)
+target_compile_features(partrans_core INTERFACE cxx_std_20)
+target_link_libraries(partrans_core INTERFACE fmt::fmt OpenMP::OpenMP_CXX)
+
+add_subdirectory(src/io)
+add_subdirectory(src/app)
+add_subdirectory(apps)
+
+if(PARTRANS_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  add_subdirectory(tests)
+endif()
+if(PARTRANS_BUILD_BENCH)
+  find_package(benchmark REQUIRED)
+  add_subdirectory(bench)
+endif()
+
+include(GNUInstallDirs)
+install(DIRECTORY include/partrans/core DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/partrans)
+install(TARGETS partrans_core EXPORT partransTargets)
+install(EXPORT partransTargets NAMESPACE partrans:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/partrans)

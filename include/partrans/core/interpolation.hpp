@@ -1,0 +1,158 @@
+#pragma once
+// Tensor-product interpolation of node values on a structured grid, with the analytic
+// gradient of the interpolant (so a divergence computed from it is the divergence of the
+// field the particles actually move in).
+//
+// Two orders:
+//  - linear: bilinear / trilinear, exact on fields linear in each coordinate.
+//  - cubic: C1 piecewise-cubic Hermite whose node slopes are the three-point (non-uniform)
+//    finite differences, one-sided at non-periodic ends; exact on quadratics, third order.
+// A query outside the grid is clamped onto its boundary (value and gradient of the nearest
+// boundary point): the transport removes particles that leave the domain, so this only
+// affects intermediate Runge-Kutta stages of particles about to leave.
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstddef>
+
+#include "partrans/core/grid.hpp"
+
+namespace partrans {
+
+enum class Interpolation { linear, cubic };
+
+/// Nodes along one axis and their weights for a value (`w`) and its derivative (`dw`).
+/// Padded entries have zero weights and a valid node index.
+template <int W>
+struct Stencil {
+  std::array<std::size_t, W> node{};
+  std::array<double, W> w{};
+  std::array<double, W> dw{};
+};
+
+/// Linear stencil at x (clamped to the axis).
+inline Stencil<2> linear_stencil(const Axis& axis, double x) {
+  x = std::clamp(x, axis.first(), axis.last());
+  const std::size_t i = axis.cell(x);
+  const double h = axis.node(i + 1) - axis.node(i);
+  const double s = (x - axis.node(i)) / h;
+  Stencil<2> st;
+  st.node = {i, i + 1};
+  st.w = {1 - s, s};
+  st.dw = {-1 / h, 1 / h};
+  return st;
+}
+
+namespace detail {
+
+/// Coordinate of logical node j of an axis, wrapping by the period for periodic axes
+/// (node n-1 is the same point as node 0, so the period in nodes is n-1).
+struct AxisView {
+  const Axis& axis;
+  bool periodic;
+  std::ptrdiff_t n() const { return static_cast<std::ptrdiff_t>(axis.size()); }
+  std::size_t wrap(std::ptrdiff_t j) const {
+    if (!periodic) return static_cast<std::size_t>(std::clamp<std::ptrdiff_t>(j, 0, n() - 1));
+    const std::ptrdiff_t p = n() - 1;
+    return static_cast<std::size_t>(((j % p) + p) % p);
+  }
+  double coord(std::ptrdiff_t j) const {
+    if (!periodic || (j >= 0 && j < n())) return axis.node(wrap(j));
+    const std::ptrdiff_t p = n() - 1;
+    const double period = axis.last() - axis.first();
+    const std::ptrdiff_t turns = (j >= 0) ? j / p : -((-j + p - 1) / p);
+    return axis.node(static_cast<std::size_t>(j - turns * p)) + double(turns) * period;
+  }
+};
+
+/// Slope at logical node i as weights on nodes (i-1, i, i+1), or one-sided at the ends.
+/// Returns the first logical node of the three and writes the weights.
+inline std::ptrdiff_t slope_weights(const AxisView& v, std::ptrdiff_t i, double (&c)[3]) {
+  std::ptrdiff_t a = i - 1;
+  if (!v.periodic) a = std::clamp<std::ptrdiff_t>(a, 0, v.n() - 3);
+  const double x0 = v.coord(a), x1 = v.coord(a + 1), x2 = v.coord(a + 2);
+  const double xi = v.coord(i);
+  // Derivative at xi of the quadratic through (x0, x1, x2): Lagrange basis derivatives.
+  c[0] = ((xi - x1) + (xi - x2)) / ((x0 - x1) * (x0 - x2));
+  c[1] = ((xi - x0) + (xi - x2)) / ((x1 - x0) * (x1 - x2));
+  c[2] = ((xi - x0) + (xi - x1)) / ((x2 - x0) * (x2 - x1));
+  return a;
+}
+
+}  // namespace detail
+
+/// Cubic Hermite stencil at x; falls back to linear weights on an axis of two nodes.
+inline Stencil<4> cubic_stencil(const Axis& axis, double x, bool periodic) {
+  Stencil<4> st;
+  if (axis.size() < 3) {
+    const Stencil<2> lin = linear_stencil(axis, x);
+    st.node = {lin.node[0], lin.node[1], lin.node[1], lin.node[1]};
+    st.w = {lin.w[0], lin.w[1], 0, 0};
+    st.dw = {lin.dw[0], lin.dw[1], 0, 0};
+    return st;
+  }
+  const detail::AxisView v{axis, periodic};
+  x = std::clamp(x, axis.first(), axis.last());
+  const auto i = static_cast<std::ptrdiff_t>(axis.cell(x));
+  const double h = axis.node(i + 1) - axis.node(i);
+  const double s = (x - axis.node(i)) / h;
+  const double s2 = s * s, s3 = s2 * s;
+  // Hermite basis and its derivative in s.
+  const double h00 = 2 * s3 - 3 * s2 + 1, h10 = s3 - 2 * s2 + s, h01 = -2 * s3 + 3 * s2,
+               h11 = s3 - s2;
+  const double d00 = 6 * s2 - 6 * s, d10 = 3 * s2 - 4 * s + 1, d01 = -6 * s2 + 6 * s,
+               d11 = 3 * s2 - 2 * s;
+
+  // Logical nodes base .. base+3 hold every contribution.
+  std::ptrdiff_t base = i - 1;
+  if (!periodic) base = std::clamp<std::ptrdiff_t>(base, 0, std::max<std::ptrdiff_t>(v.n() - 4, 0));
+  auto add = [&](std::ptrdiff_t j, double w, double dw) {
+    const auto slot = static_cast<std::size_t>(j - base);
+    st.w[slot] += w;
+    st.dw[slot] += dw / h;
+  };
+  add(i, h00, d00);
+  add(i + 1, h01, d01);
+  double c[3];
+  std::ptrdiff_t a = detail::slope_weights(v, i, c);
+  for (int k = 0; k < 3; ++k) add(a + k, h * h10 * c[k], h * d10 * c[k]);
+  a = detail::slope_weights(v, i + 1, c);
+  for (int k = 0; k < 3; ++k) add(a + k, h * h11 * c[k], h * d11 * c[k]);
+  for (int k = 0; k < 4; ++k) st.node[k] = v.wrap(base + k);
+  return st;
+}
+
+/// Interpolates C interleaved components (`values[node * C + c]`) with per-axis stencils.
+/// Writes `value[C]` and, when `grad` is not null, `grad[c * D + axis]` = d value_c / d x_axis.
+template <int D, int W, int C>
+void interpolate(const Grid<D>& grid, const double* values, const std::array<Stencil<W>, D>& st,
+                 double* value, double* grad) {
+  for (int c = 0; c < C; ++c) value[c] = 0;
+  if (grad)
+    for (int k = 0; k < C * D; ++k) grad[k] = 0;
+  constexpr int combos = D == 1 ? W : D == 2 ? W * W : W * W * W;
+  for (int m = 0; m < combos; ++m) {
+    int digit[D];
+    int rest = m;
+    for (int a = 0; a < D; ++a) {
+      digit[a] = rest % W;
+      rest /= W;
+    }
+    std::size_t idx = 0;
+    for (int a = D - 1; a >= 0; --a) idx = idx * grid.shape(a) + st[a].node[digit[a]];
+    double w = 1;
+    for (int a = 0; a < D; ++a) w *= st[a].w[digit[a]];
+    const double* f = values + idx * C;
+    for (int c = 0; c < C; ++c) value[c] += w * f[c];
+    if (grad) {
+      for (int a = 0; a < D; ++a) {
+        double g = st[a].dw[digit[a]];
+        for (int b = 0; b < D; ++b)
+          if (b != a) g *= st[b].w[digit[b]];
+        for (int c = 0; c < C; ++c) grad[c * D + a] += g * f[c];
+      }
+    }
+  }
+}
+
+}  // namespace partrans

@@ -1,0 +1,141 @@
+#pragma once
+// Smoothing functions zeta_eps(x) = eps^-D zeta(x / eps), normalised so that their integral
+// over R^D is 1 in the dimension used (METHOD section 3). Kernels are stateless types:
+//   Kernel::support             half-width of the support in units of eps
+//   Kernel::value<D>(dx, eps)   zeta_eps at displacement dx
+// Radial kernels use q = |dx| / eps; M4' is a tensor product of its 1D profile.
+#include <cmath>
+#include <numbers>
+#include <string_view>
+
+#include "partrans/core/error.hpp"
+#include "partrans/core/vec.hpp"
+
+namespace partrans {
+
+namespace detail {
+template <int D>
+constexpr double power(double x) {
+  double r = 1;
+  for (int i = 0; i < D; ++i) r *= x;
+  return r;
+}
+}  // namespace detail
+
+/// Cubic B-spline (Monaghan's M4), support q < 2.
+struct M4Kernel {
+  static constexpr double support = 2.0;
+  static constexpr const char* name = "m4";
+  static double profile(double q) {
+    if (q < 1) return 1 - 1.5 * q * q + 0.75 * q * q * q;
+    if (q < 2) return 0.25 * (2 - q) * (2 - q) * (2 - q);
+    return 0;
+  }
+  template <int D>
+  static constexpr double normalisation() {
+    using std::numbers::pi;
+    return D == 1 ? 2.0 / 3.0 : D == 2 ? 10.0 / (7.0 * pi) : 1.0 / pi;
+  }
+  template <int D>
+  static double value(const Vec<D>& dx, double eps) {
+    return normalisation<D>() / detail::power<D>(eps) * profile(norm(dx) / eps);
+  }
+};
+
+/// Wendland C2: (1 - q/2)^4 (2q + 1), support q < 2.
+struct WendlandC2Kernel {
+  static constexpr double support = 2.0;
+  static constexpr const char* name = "wendland_c2";
+  static double profile(double q) {
+    if (q >= 2) return 0;
+    const double t = 1 - 0.5 * q, t2 = t * t;
+    return t2 * t2 * (2 * q + 1);
+  }
+  template <int D>
+  static constexpr double normalisation() {
+    using std::numbers::pi;
+    return D == 1 ? 3.0 / 4.0 : D == 2 ? 7.0 / (4.0 * pi) : 21.0 / (16.0 * pi);
+  }
+  template <int D>
+  static double value(const Vec<D>& dx, double eps) {
+    return normalisation<D>() / detail::power<D>(eps) * profile(norm(dx) / eps);
+  }
+};
+
+/// Wendland C4: (1 - q/2)^6 (35 q^2 / 12 + 3 q + 1), support q < 2.
+struct WendlandC4Kernel {
+  static constexpr double support = 2.0;
+  static constexpr const char* name = "wendland_c4";
+  static double profile(double q) {
+    if (q >= 2) return 0;
+    const double t = 1 - 0.5 * q, t2 = t * t;
+    return t2 * t2 * t2 * (35.0 / 12.0 * q * q + 3 * q + 1);
+  }
+  template <int D>
+  static constexpr double normalisation() {
+    using std::numbers::pi;
+    return D == 1 ? 27.0 / 32.0 : D == 2 ? 9.0 / (4.0 * pi) : 495.0 / (256.0 * pi);
+  }
+  template <int D>
+  static double value(const Vec<D>& dx, double eps) {
+    return normalisation<D>() / detail::power<D>(eps) * profile(norm(dx) / eps);
+  }
+};
+
+/// Gaussian exp(-q^2) truncated at q = 3 and renormalised over the truncated support.
+struct GaussianKernel {
+  static constexpr double support = 3.0;
+  static constexpr const char* name = "gaussian";
+  static double profile(double q) { return q < support ? std::exp(-q * q) : 0.0; }
+  template <int D>
+  static double normalisation() {
+    using std::numbers::pi;
+    constexpr double r = support;
+    const double tail = std::exp(-r * r);
+    // Integral of exp(-q^2) over the ball of radius r in D dimensions.
+    const double mass = D == 1   ? std::sqrt(pi) * std::erf(r)
+                        : D == 2 ? pi * (1 - tail)
+                                 : std::pow(pi, 1.5) * std::erf(r) - 2 * pi * r * tail;
+    return 1 / mass;
+  }
+  template <int D>
+  static double value(const Vec<D>& dx, double eps) {
+    return normalisation<D>() / detail::power<D>(eps) * profile(norm(dx) / eps);
+  }
+};
+
+/// Monaghan's M4' interpolating kernel, tensor product of the 1D profile (support |x| < 2).
+/// Used for remeshing: on a lattice of spacing eps it reproduces polynomials up to degree 2.
+struct M4PrimeKernel {
+  static constexpr double support = 2.0;
+  static constexpr const char* name = "m4prime";
+  static double profile(double x) {
+    x = std::abs(x);
+    if (x < 1) return 1 - 2.5 * x * x + 1.5 * x * x * x;
+    if (x < 2) return 0.5 * (2 - x) * (2 - x) * (1 - x);
+    return 0;
+  }
+  template <int D>
+  static double value(const Vec<D>& dx, double eps) {
+    double w = 1;
+    for (int a = 0; a < D; ++a) w *= profile(dx[a] / eps);
+    return w / detail::power<D>(eps);
+  }
+};
+
+enum class KernelType { m4, wendland_c2, wendland_c4, gaussian, m4prime };
+
+/// Calls `f(Kernel{})` with the kernel type selected at run time.
+template <class F>
+decltype(auto) with_kernel(KernelType type, F&& f) {
+  switch (type) {
+    case KernelType::m4: return f(M4Kernel{});
+    case KernelType::wendland_c2: return f(WendlandC2Kernel{});
+    case KernelType::wendland_c4: return f(WendlandC4Kernel{});
+    case KernelType::gaussian: return f(GaussianKernel{});
+    case KernelType::m4prime: return f(M4PrimeKernel{});
+  }
+  throw ConfigError("with_kernel: unknown kernel type");
+}
+
+}  // namespace partrans

@@ -1,0 +1,16 @@
+include(GoogleTest)
+
+# One executable per test file, linked with what the file tests.
+function(partrans_test name)
+  cmake_parse_arguments(ARG "" "" "LIBS" ${ARGN})
+  add_executable(${name} ${name}.cpp)
+  target_link_libraries(${name} PRIVATE ${ARG_LIBS} GTest::gtest_main partrans_warnings partrans_sanitizers)
+  target_compile_definitions(${name} PRIVATE
+    PARTRANS_SOURCE_DIR="${PROJECT_SOURCE_DIR}" PARTRANS_BINARY_DIR="${PROJECT_BINARY_DIR}")
+  set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/tests)
+  gtest_discover_tests(${name} WORKING_DIRECTORY ${PROJECT_BINARY_DIR} DISCOVERY_TIMEOUT 60)
+endfunction()
+
+add_subdirectory(core)
+add_subdirectory(io)
+add_subdirectory(app)

@@ -1,0 +1,1 @@
+partrans_test(test_smoke LIBS partrans_core)
