@@ -1,1 +1,2 @@
-# placeholder
+add_executable(partrans_bench bench_advection.cpp)
+target_link_libraries(partrans_bench PRIVATE partrans_core benchmark::benchmark_main)

@@ -57,7 +57,9 @@ struct AxisView {
     return static_cast<std::size_t>(((j % p) + p) % p);
   }
   double coord(std::ptrdiff_t j) const {
-    if (!periodic || (j >= 0 && j < n())) return axis.node(wrap(j));
+    if (!periodic) return axis.node(wrap(j));
+    // Not wrap(j): on a periodic axis wrap(n-1) is node 0, whose coordinate is a period off.
+    if (j >= 0 && j < n()) return axis.node(static_cast<std::size_t>(j));
     const std::ptrdiff_t p = n() - 1;
     const double period = axis.last() - axis.first();
     const std::ptrdiff_t turns = (j >= 0) ? j / p : -((-j + p - 1) / p);

@@ -2,6 +2,7 @@
 // Reading gridded data from VTK XML files through the VTK library: ImageData (.vti) and
 // RectilinearGrid (.vtr). A file whose third axis has a single node is a 2D grid.
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "partrans/core/grid.hpp"

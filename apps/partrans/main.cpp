@@ -1,0 +1,57 @@
+// The partrans command line.
+//   partrans run CASE.toml [--output DIR] [--threads N]
+// Exit status: 0 on success, 2 on bad input (case file, data files, options), 1 otherwise.
+#include <cstdio>
+#include <exception>
+
+#include <CLI/CLI.hpp>
+#include <fmt/format.h>
+
+#include "partrans/app/case_config.hpp"
+#include "partrans/app/run_case.hpp"
+#include "partrans/core/error.hpp"
+
+#ifndef PARTRANS_VERSION
+#define PARTRANS_VERSION "unknown"
+#endif
+
+int main(int argc, char** argv) {
+  CLI::App app{"partrans: transport of a passive tracer by particles in a given velocity field,\n"
+               "with the corrections for fields that are not divergence-free (rsf, relax)."};
+  app.set_version_flag("--version", std::string("partrans ") + PARTRANS_VERSION);
+  app.require_subcommand(1);
+
+  std::string case_file, output;
+  int threads = 0;
+  CLI::App* run = app.add_subcommand("run", "Run a case file and write its outputs");
+  run->add_option("case", case_file, "Case file (TOML), see docs/case-file.md")->required();
+  run->add_option("-o,--output", output, "Output folder (default: the case's output.directory)");
+  run->add_option("-t,--threads", threads, "OpenMP threads (default: all cores)")->check(CLI::PositiveNumber);
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int code = app.exit(e);
+    return code == 0 ? 0 : 2;
+  }
+
+  try {
+    if (run->parsed()) {
+      const auto config = partrans::app::read_case_file(case_file);
+      partrans::app::run_case(config, {output, threads, false});
+    }
+    return 0;
+  } catch (const partrans::ConfigError& e) {
+    fmt::print(stderr, "partrans: error: {}\n", e.what());
+    return 2;
+  } catch (const partrans::InputError& e) {
+    fmt::print(stderr, "partrans: error: {}\n", e.what());
+    return 2;
+  } catch (const partrans::IoError& e) {
+    fmt::print(stderr, "partrans: error: {}\n", e.what());
+    return 2;
+  } catch (const std::exception& e) {
+    fmt::print(stderr, "partrans: internal error: {}\n", e.what());
+    return 1;
+  }
+}

@@ -1,0 +1,105 @@
+#pragma once
+// A case as read from its TOML file: plain values, checked for type, range and unknown keys,
+// not yet turned into fields and particles (run_case.hpp does that). Vectors hold one entry
+// per dimension. docs/case-file.md documents every key.
+#include <array>
+#include <cstddef>
+#include <string>
+#include <vector>
+
+namespace partrans::app {
+
+struct FieldConfig {
+  std::string type = "analytic";  ///< analytic | vtk
+  // analytic
+  std::string flow;               ///< rotation | uniform | expansion | swirl | deformation | abc
+  std::vector<double> lower, upper;  ///< domain (defaults per flow)
+  double period = 0;              ///< T of swirl and deformation
+  std::vector<double> center;     ///< rotation and expansion centre
+  double omega = 0;               ///< rotation rate
+  std::vector<double> velocity;   ///< uniform flow
+  double alpha = 0;               ///< expansion rate
+  std::array<double, 3> abc{1, 1, 1};
+  std::vector<std::size_t> sample_shape;  ///< sample the analytic flow on this grid (empty: do not)
+  std::size_t sample_snapshots = 0;       ///< snapshots over [start, end] (0: 1 if steady, else 65)
+  // vtk
+  std::vector<std::string> files;  ///< absolute paths, one per snapshot
+  std::vector<double> times;       ///< one per file (a single file is steady)
+  std::string array = "U";
+  // both
+  std::string interpolation = "linear";  ///< linear | cubic (gridded fields)
+  std::vector<std::string> periodic;     ///< axis names
+};
+
+struct ConcentrationConfig {
+  std::string kind;  ///< value | profile | expression | file
+  double value = 0;
+  std::string profile;  ///< gaussian | cosine_bell | sphere
+  std::vector<double> center;
+  double size = 0;      ///< sigma or radius
+  double amplitude = 1;
+  std::string expression;
+  std::string file, array = "c";
+};
+
+struct SeedConfig {
+  bool enabled = false;
+  double spacing = 0;
+  std::vector<double> lower, upper;  ///< region (default: the field's domain)
+  bool skip_zero = false;
+  ConcentrationConfig concentration;
+};
+
+struct InflowConfig {
+  std::string face;   ///< xmin | xmax | ymin | ymax | zmin | zmax
+  std::string shape = "face";  ///< face | rectangle | disc
+  std::vector<double> center, size;
+  double radius = 0;
+  double concentration = 0;
+  double spacing = 0;  ///< default: the seed spacing
+};
+
+struct TimeConfig {
+  std::string scheme = "rk4";
+  double start = 0, end = 0, dt = 0;
+};
+
+struct ReconstructionConfig {
+  std::string method = "plain";
+  double relax_factor = 1;
+  std::string kernel = "m4";
+  double epsilon = 1.5;          ///< smoothing length over the particle spacing
+  double rsf_floor = 0.05;
+  std::vector<std::size_t> shape;  ///< output grid nodes (default from the spacing)
+  std::vector<double> lower, upper;
+  std::vector<std::vector<double>> probes;
+};
+
+struct OutputConfig {
+  std::string directory = "output";  ///< relative to the working directory
+  std::size_t every = 0;             ///< steps between outputs (0: only the last)
+  std::vector<double> times;
+  bool particles = true;
+  bool fields = true;
+};
+
+struct CaseConfig {
+  std::string file;  ///< the case file, for messages
+  std::string name;
+  int dimension = 0;
+  FieldConfig field;
+  SeedConfig seed;
+  std::vector<InflowConfig> inflow;
+  std::vector<std::string> ambient_faces;
+  double ambient_concentration = 0;
+  double ambient_spacing = 0;
+  TimeConfig time;
+  ReconstructionConfig reconstruction;
+  OutputConfig output;
+};
+
+/// Reads and checks a case file. Throws ConfigError whose message starts with
+/// "FILE:LINE:" (or "FILE:") and names the key, e.g. an unknown key with the valid ones.
+CaseConfig read_case_file(const std::string& path);
+
+}  // namespace partrans::app

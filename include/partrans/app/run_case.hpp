@@ -1,0 +1,29 @@
+#pragma once
+// Running a case: from a checked CaseConfig to the files in the output folder.
+#include <string>
+#include <vector>
+
+#include "partrans/app/case_config.hpp"
+
+namespace partrans::app {
+
+struct RunOptions {
+  std::string output;      ///< output folder; empty: the case's output.directory
+  int threads = 0;         ///< OpenMP threads; 0: OpenMP's default
+  bool quiet = false;      ///< no progress and no ledger print (tests)
+};
+
+struct RunSummary {
+  std::string output;                ///< the folder written
+  std::vector<std::string> files;    ///< every file written, relative to `output`
+  std::size_t steps = 0;
+  double dt = 0;                     ///< the step used (end - start divided evenly)
+  std::size_t particles = 0;         ///< at the end
+  double initial = 0, injected = 0, outflow = 0, relax = 0, remesh = 0, in_domain = 0, residual = 0;
+};
+
+/// Builds the field, particles and sources of `config`, checks them (InputError/ConfigError
+/// before any output is created), runs to the end time and writes the outputs.
+RunSummary run_case(const CaseConfig& config, const RunOptions& options);
+
+}  // namespace partrans::app

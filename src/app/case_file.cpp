@@ -1,0 +1,275 @@
+// Reading a case file into a CaseConfig: the schema of docs/case-file.md.
+#include <filesystem>
+
+#include "partrans/app/case_config.hpp"
+#include "toml_reader.hpp"
+
+namespace partrans::app {
+namespace {
+
+using detail::TableReader;
+namespace fs = std::filesystem;
+
+const std::vector<std::string> kFlows = {"rotation", "uniform", "expansion", "swirl", "deformation", "abc"};
+const std::vector<std::string> kFaces = {"xmin", "xmax", "ymin", "ymax", "zmin", "zmax"};
+
+/// Dimension implied by the flow, or 0 when the flow exists in 2D and 3D.
+int flow_dimension(const std::string& flow) {
+  if (flow == "swirl") return 2;
+  if (flow == "deformation" || flow == "abc") return 3;
+  return 0;
+}
+
+std::string resolve(const fs::path& base, const std::string& file) {
+  const fs::path p(file);
+  return (p.is_absolute() ? p : base / p).lexically_normal().string();
+}
+
+void read_field(const TableReader& t, CaseConfig& c, const fs::path& base) {
+  FieldConfig& f = c.field;
+  const int d = c.dimension;
+  f.type = t.choice("type", {"analytic", "vtk"}, "analytic");
+  f.interpolation = t.choice("interpolation", {"linear", "cubic"}, "linear");
+  f.periodic = t.strings("periodic");
+  for (const auto& axis : f.periodic)
+    if (axis != "x" && axis != "y" && (axis != "z" || d < 3))
+      throw t.error("periodic", fmt::format("'{}' is not an axis of a {}D case (expected x, y{})", axis, d, d == 3 ? ", z" : ""));
+  if (f.type == "vtk") {
+    for (const char* key : {"flow", "period", "omega", "velocity", "alpha", "abc", "sample_shape", "lower", "upper", "center"})
+      if (t.has(key)) throw t.error(key, "only for field.type = \"analytic\"");
+    if (t.has("file") == t.has("files")) throw t.error("file", "give either 'file' (a steady field) or 'files' with 'times'");
+    if (t.has("file")) {
+      f.files = {resolve(base, t.string("file"))};
+      f.times = {0.0};
+      if (t.has("times")) throw t.error("times", "only with 'files' (a series of snapshots)");
+    } else {
+      for (const auto& file : t.strings("files")) f.files.push_back(resolve(base, file));
+      f.times = t.numbers("times", 0);
+      if (f.files.empty()) throw t.error("files", "expected at least one file");
+      if (f.times.size() != f.files.size())
+        throw t.error("times", fmt::format("expected one time per file ({} files, {} times)", f.files.size(), f.times.size()));
+    }
+    f.array = t.string("array", "U");
+    return;
+  }
+  for (const char* key : {"file", "files", "times", "array"})
+    if (t.has(key)) throw t.error(key, "only for field.type = \"vtk\"");
+  f.flow = t.choice("flow", kFlows);
+  const int fd = flow_dimension(f.flow);
+  if (fd && fd != d)
+    throw t.error("flow", fmt::format("the {} flow is {}D but case.dimension is {}", f.flow, fd, d));
+  const auto n = static_cast<std::size_t>(d);
+  f.lower = t.numbers("lower", n);
+  f.upper = t.numbers("upper", n);
+  if (f.flow == "swirl" || f.flow == "deformation") {
+    f.period = t.positive("period");
+  } else if (f.flow == "rotation") {
+    f.omega = t.number("omega");
+    f.center = t.numbers("center", n, std::vector<double>(n, 0.0));
+  } else if (f.flow == "uniform") {
+    f.velocity = t.numbers("velocity", n);
+    if (f.velocity.empty()) throw t.error("velocity", "missing: expected the constant velocity");
+  } else if (f.flow == "expansion") {
+    f.alpha = t.number("alpha");
+    f.center = t.numbers("center", n, std::vector<double>(n, 0.0));
+  } else if (f.flow == "abc") {
+    const auto abc = t.numbers("abc", 3, {1, 1, 1});
+    f.abc = {abc[0], abc[1], abc[2]};
+  }
+  for (const char* key : {"period", "omega", "velocity", "alpha", "abc", "center"}) {
+    const bool used = (std::string(key) == "period" && (f.flow == "swirl" || f.flow == "deformation")) ||
+                      (std::string(key) == "omega" && f.flow == "rotation") ||
+                      (std::string(key) == "center" && (f.flow == "rotation" || f.flow == "expansion")) ||
+                      (std::string(key) == "velocity" && f.flow == "uniform") ||
+                      (std::string(key) == "alpha" && f.flow == "expansion") ||
+                      (std::string(key) == "abc" && f.flow == "abc");
+    if (t.has(key) && !used) throw t.error(key, fmt::format("not a parameter of the {} flow", f.flow));
+  }
+  const bool has_default_domain = f.flow == "swirl" || f.flow == "deformation" || f.flow == "abc";
+  if (f.flow == "abc" && (!f.lower.empty() || !f.upper.empty()))
+    throw t.error("lower", "the abc flow's domain is fixed to [0, 2 pi]^3");
+  if (!has_default_domain && (f.lower.empty() || f.upper.empty()))
+    throw t.error("lower", fmt::format("the {} flow needs its domain: 'lower' and 'upper'", f.flow));
+  for (std::size_t a = 0; a < f.lower.size() && a < f.upper.size(); ++a)
+    if (!(f.upper[a] > f.lower[a])) throw t.error("upper", "expected upper > lower on every axis");
+  f.sample_shape = t.counts("sample_shape", n);
+  f.sample_snapshots = t.count("sample_snapshots", 0);
+  if (f.sample_snapshots == 1 && (f.flow == "swirl" || f.flow == "deformation"))
+    throw t.error("sample_snapshots", "a time-dependent flow needs at least 2 snapshots");
+}
+
+void read_concentration(const TableReader& t, ConcentrationConfig& c, int d, const fs::path& base) {
+  const char* kinds[] = {"value", "profile", "expression", "file"};
+  int given = 0;
+  for (const char* k : kinds)
+    if (t.has(k)) ++given, c.kind = k;
+  if (given != 1)
+    throw ConfigError(fmt::format("{}{}: expected exactly one of value, profile, expression, file", t.at_table(), t.label()));
+  const auto n = static_cast<std::size_t>(d);
+  if (c.kind == "value") c.value = t.number("value");
+  if (c.kind == "profile") {
+    c.profile = t.choice("profile", {"gaussian", "cosine_bell", "sphere", "disc"});
+    if (c.profile == "disc") c.profile = "sphere";
+    c.center = t.numbers("center", n);
+    if (c.center.empty()) throw t.error("center", "missing: expected the profile's centre");
+    c.size = c.profile == "gaussian" ? t.positive("sigma") : t.positive("radius");
+    if (c.profile == "gaussian" && t.has("radius")) throw t.error("radius", "a gaussian profile takes 'sigma'");
+    if (c.profile != "gaussian" && t.has("sigma")) throw t.error("sigma", "this profile takes 'radius'");
+    c.amplitude = t.number("amplitude", 1.0);
+  } else {
+    for (const char* key : {"center", "sigma", "radius", "amplitude"})
+      if (t.has(key)) throw t.error(key, "only with 'profile'");
+  }
+  if (c.kind == "expression") c.expression = t.string("expression");
+  if (c.kind == "file") {
+    c.file = resolve(base, t.string("file"));
+    c.array = t.string("array", "c");
+  } else if (t.has("array")) {
+    throw t.error("array", "only with 'file'");
+  }
+}
+
+}  // namespace
+
+CaseConfig read_case_file(const std::string& path) {
+  toml::table root;
+  try {
+    root = toml::parse_file(path);
+  } catch (const toml::parse_error& e) {
+    const auto& b = e.source().begin;
+    if (b.line == 0) throw ConfigError(fmt::format("{}: cannot read the case file: {}", path, e.description()));
+    throw ConfigError(fmt::format("{}:{}:{}: not valid TOML: {}", path, b.line, b.column, e.description()));
+  }
+  CaseConfig c;
+  c.file = path;
+  const fs::path base = fs::path(path).parent_path();
+  const TableReader top(root, path, "", {"case", "field", "seed", "inflow", "ambient", "time", "reconstruction", "output"});
+
+  const toml::table* case_table = top.subtable("case");
+  if (!case_table) throw ConfigError(path + ": missing table [case] (with 'dimension')");
+  {
+    const TableReader t(*case_table, path, "case", {"name", "dimension", "description"});
+    c.name = t.string("name", fs::path(path).stem().string());
+    const std::size_t d = t.count("dimension");
+    if (d != 2 && d != 3) throw t.error("dimension", fmt::format("expected 2 or 3, got {}", d));
+    c.dimension = static_cast<int>(d);
+    (void)t.string("description", "");
+  }
+  const auto n = static_cast<std::size_t>(c.dimension);
+
+  const toml::table* field_table = top.subtable("field");
+  if (!field_table) throw ConfigError(path + ": missing table [field]");
+  read_field(TableReader(*field_table, path, "field",
+                         {"type", "flow", "lower", "upper", "period", "omega", "center", "velocity", "alpha", "abc",
+                          "sample_shape", "sample_snapshots", "file", "files", "times", "array", "interpolation",
+                          "periodic"}),
+             c, base);
+
+  if (const toml::table* seed = top.subtable("seed")) {
+    const TableReader t(*seed, path, "seed", {"spacing", "lower", "upper", "skip_zero", "concentration"});
+    c.seed.enabled = true;
+    c.seed.spacing = t.positive("spacing");
+    c.seed.lower = t.numbers("lower", n);
+    c.seed.upper = t.numbers("upper", n);
+    if (c.seed.lower.empty() != c.seed.upper.empty()) throw t.error("lower", "give both 'lower' and 'upper', or neither");
+    c.seed.skip_zero = t.boolean("skip_zero", false);
+    const toml::table* conc = t.subtable("concentration");
+    if (!conc) throw ConfigError(fmt::format("{}missing table [seed.concentration]", t.at_table()));
+    read_concentration(TableReader(*conc, path, "seed.concentration",
+                                   {"value", "profile", "center", "sigma", "radius", "amplitude", "expression", "file", "array"}),
+                       c.seed.concentration, c.dimension, base);
+  }
+
+  if (const toml::node* inflow = root.get("inflow")) {
+    const toml::array* arr = inflow->as_array();
+    if (!arr || !arr->is_array_of_tables())
+      throw ConfigError(fmt::format("{}inflow: expected an array of tables ([[inflow]])", top.at(*inflow)));
+    for (std::size_t k = 0; k < arr->size(); ++k) {
+      const TableReader t(*(*arr)[k].as_table(), path, fmt::format("inflow[{}]", k),
+                          {"face", "shape", "center", "size", "radius", "concentration", "spacing"});
+      InflowConfig in;
+      in.face = t.choice("face", std::vector<std::string>(kFaces.begin(), kFaces.begin() + 2 * c.dimension));
+      in.shape = t.choice("shape", {"face", "rectangle", "disc"}, "face");
+      in.center = t.numbers("center", n);
+      in.size = t.numbers("size", n);
+      if (in.shape != "face" && in.center.empty()) throw t.error("center", "missing: expected the patch's centre");
+      if (in.shape == "rectangle" && in.size.empty()) throw t.error("size", "missing: expected the rectangle's side lengths");
+      if (in.shape == "disc") in.radius = t.positive("radius");
+      in.concentration = t.number("concentration");
+      in.spacing = t.positive("spacing", c.seed.spacing > 0 ? std::optional<double>(c.seed.spacing) : std::nullopt);
+      c.inflow.push_back(in);
+    }
+  }
+  if (const toml::table* ambient = top.subtable("ambient")) {
+    const TableReader t(*ambient, path, "ambient", {"faces", "concentration", "spacing"});
+    c.ambient_faces = t.strings("faces");
+    for (const auto& face : c.ambient_faces)
+      if (std::find(kFaces.begin(), kFaces.begin() + 2 * c.dimension, face) == kFaces.begin() + 2 * c.dimension)
+        throw t.error("faces", fmt::format("'{}' is not a face; expected some of: {}", face,
+                                           detail::join(std::vector<std::string>(kFaces.begin(), kFaces.begin() + 2 * c.dimension))));
+    c.ambient_concentration = t.number("concentration", 0.0);
+    c.ambient_spacing = t.positive("spacing", c.seed.spacing > 0 ? std::optional<double>(c.seed.spacing) : std::nullopt);
+  }
+  if (!c.seed.enabled && c.inflow.empty() && c.ambient_faces.empty())
+    throw ConfigError(path + ": no particles: give [seed], [[inflow]] or [ambient]");
+
+  const toml::table* time_table = top.subtable("time");
+  if (!time_table) throw ConfigError(path + ": missing table [time] (with 'dt' and 'end')");
+  {
+    const TableReader t(*time_table, path, "time", {"scheme", "start", "end", "dt"});
+    c.time.scheme = t.choice("scheme", {"euler", "rk2", "rk4"}, "rk4");
+    c.time.start = t.number("start", 0.0);
+    c.time.end = t.number("end");
+    c.time.dt = t.positive("dt");
+    if (!(c.time.end > c.time.start)) throw t.error("end", fmt::format("expected end > start ({})", c.time.start));
+  }
+
+  const toml::table empty;
+  {
+    const toml::table* rec = top.subtable("reconstruction");
+    const TableReader t(rec ? *rec : empty, path, "reconstruction",
+                        {"method", "relax_factor", "kernel", "epsilon", "rsf_floor", "shape", "lower", "upper", "probes"});
+    auto& r = c.reconstruction;
+    r.method = t.choice("method", {"plain", "rsf", "relax", "rsf+relax"}, "plain");
+    r.relax_factor = t.number("relax_factor", 1.0);
+    if (!(r.relax_factor >= 0 && r.relax_factor <= 1)) throw t.error("relax_factor", "expected a number in [0, 1]");
+    r.kernel = t.choice("kernel", {"m4", "wendland_c2", "wendland_c4", "gaussian", "m4prime"}, "m4");
+    r.epsilon = t.positive("epsilon", 1.5);
+    r.rsf_floor = t.positive("rsf_floor", 0.05);
+    r.shape = t.counts("shape", n);
+    r.lower = t.numbers("lower", n);
+    r.upper = t.numbers("upper", n);
+    if (r.lower.empty() != r.upper.empty()) throw t.error("lower", "give both 'lower' and 'upper', or neither");
+    if (const toml::node* probes = t.table().get("probes")) {
+      const toml::array* arr = probes->as_array();
+      if (!arr) throw t.error("probes", "expected an array of points");
+      for (const auto& p : *arr) {
+        const toml::array* pt = p.as_array();
+        if (!pt || pt->size() != n ||
+            !std::all_of(pt->begin(), pt->end(), [](const toml::node& e) { return e.is_number(); }))
+          throw t.error("probes", fmt::format("expected an array of points of {} numbers each", n));
+        std::vector<double> x;
+        for (const auto& e : *pt) x.push_back(*e.value<double>());
+        r.probes.push_back(x);
+      }
+    }
+    if (r.shape.empty() && !c.seed.enabled)
+      throw t.error("shape", "missing: without [seed] the output grid needs 'shape'");
+  }
+  {
+    const toml::table* out = top.subtable("output");
+    const TableReader t(out ? *out : empty, path, "output", {"directory", "every", "times", "particles", "fields"});
+    auto& o = c.output;
+    o.directory = t.string("directory", "output");
+    o.every = t.count("every", 0);
+    o.times = t.numbers("times", 0);
+    for (double time : o.times)
+      if (time < c.time.start || time > c.time.end)
+        throw t.error("times", fmt::format("output time {} lies outside [start, end] = [{}, {}]", time, c.time.start, c.time.end));
+    o.particles = t.boolean("particles", true);
+    o.fields = t.boolean("fields", true);
+  }
+  return c;
+}
+
+}  // namespace partrans::app

@@ -1,0 +1,374 @@
+// From a CaseConfig to a finished run: builds the core objects (one template for 2D and 3D),
+// checks everything before the output folder is created, steps, and writes the outputs.
+#include "partrans/app/run_case.hpp"
+
+#include <cmath>
+#include <filesystem>
+#include <memory>
+#include <optional>
+
+#include <fmt/format.h>
+#include <omp.h>
+
+#include "expression.hpp"
+#include "partrans/core/analytic_flows.hpp"
+#include "partrans/core/grid_field.hpp"
+#include "partrans/core/profiles.hpp"
+#include "partrans/core/transport.hpp"
+#include "partrans/io/atomic_file.hpp"
+#include "partrans/io/vtk_reader.hpp"
+#include "partrans/io/vtk_writer.hpp"
+#include "progress.hpp"
+
+namespace partrans::app {
+namespace {
+
+namespace fs = std::filesystem;
+
+template <int D>
+Box<D> make_box(const std::vector<double>& lower, const std::vector<double>& upper) {
+  Box<D> b;
+  for (int a = 0; a < D; ++a) b.lower[a] = lower[a], b.upper[a] = upper[a];
+  return b;
+}
+
+template <int D>
+Vec<D> make_vec(const std::vector<double>& v) {
+  Vec<D> x{};
+  for (int a = 0; a < D && a < int(v.size()); ++a) x[a] = v[a];
+  return x;
+}
+
+template <int D>
+std::string box_text(const Box<D>& b) {
+  std::string s;
+  for (int a = 0; a < D; ++a) s += fmt::format("{}[{}, {}]", a ? " x " : "", b.lower[a], b.upper[a]);
+  return s;
+}
+
+template <int D>
+std::array<bool, D> periodic_axes(const FieldConfig& f) {
+  std::array<bool, D> p{};
+  for (const auto& name : f.periodic) p[name == "x" ? 0 : name == "y" ? 1 : 2] = true;
+  return p;
+}
+
+/// The analytic flow of the case file (its domain from the file or the flow's default).
+template <int D>
+std::unique_ptr<VelocityField<D>> make_analytic(const CaseConfig& c) {
+  const FieldConfig& f = c.field;
+  const bool has_box = !f.lower.empty();
+  const Box<D> box = has_box ? make_box<D>(f.lower, f.upper) : Box<D>{};
+  const auto periodic = periodic_axes<D>(f);
+  const bool any_periodic = std::any_of(periodic.begin(), periodic.end(), [](bool b) { return b; });
+  if (any_periodic && f.flow != "uniform" && f.flow != "abc")
+    throw ConfigError(fmt::format("{}: field.periodic: the {} flow is not periodic (only uniform; abc always is)", c.file, f.flow));
+  if (f.flow == "uniform") return std::make_unique<UniformFlow<D>>(box, make_vec<D>(f.velocity), periodic);
+  if (f.flow == "expansion") return std::make_unique<LinearExpansion<D>>(box, make_vec<D>(f.center), f.alpha);
+  if constexpr (D == 2) {
+    if (f.flow == "rotation") return std::make_unique<SolidBodyRotation<2>>(box, make_vec<2>(f.center), f.omega);
+    if (f.flow == "swirl") return has_box ? std::make_unique<Swirl>(f.period, box) : std::make_unique<Swirl>(f.period);
+  } else {
+    if (f.flow == "rotation") return std::make_unique<SolidBodyRotation<3>>(box, make_vec<3>(f.center), f.omega);
+    if (f.flow == "deformation")
+      return has_box ? std::make_unique<Deformation3D>(f.period, box) : std::make_unique<Deformation3D>(f.period);
+    if (f.flow == "abc") return std::make_unique<ABCFlow>(f.abc[0], f.abc[1], f.abc[2]);
+  }
+  throw ConfigError(fmt::format("{}: field.flow: '{}' is not available in {}D", c.file, f.flow, D));
+}
+
+template <int D>
+std::unique_ptr<VelocityField<D>> make_field(const CaseConfig& c) {
+  const FieldConfig& f = c.field;
+  const Interpolation order = f.interpolation == "cubic" ? Interpolation::cubic : Interpolation::linear;
+  if (f.type == "vtk") {
+    std::vector<Snapshot> snaps;
+    std::optional<Grid<D>> grid;
+    for (std::size_t k = 0; k < f.files.size(); ++k) {
+      if (io::vtk_grid_dimension(f.files[k]) != D)
+        throw InputError(fmt::format("{}: the grid is {}D but the case {} has case.dimension = {}", f.files[k],
+                                     io::vtk_grid_dimension(f.files[k]), c.file, D));
+      auto data = io::read_vtk_grid<D>(f.files[k], f.array, D);
+      if (grid && data.grid.shape() != grid->shape())
+        throw InputError(fmt::format("{}: grid differs from the first snapshot's ({})", f.files[k], f.files[0]));
+      if (!grid) grid = data.grid;
+      // Non-finite values are reported with the name of the file that holds them.
+      GridVelocityField<D>(data.grid, {Snapshot{0, data.values}}, order, {}, f.files[k] + " (array '" + f.array + "')");
+      snaps.push_back({f.times[k], std::move(data.values)});
+    }
+    return std::make_unique<GridVelocityField<D>>(*grid, std::move(snaps), order, periodic_axes<D>(f),
+                                                  f.files.size() == 1 ? f.files[0] : f.files[0] + " ...");
+  }
+  auto analytic = make_analytic<D>(c);
+  if (f.sample_shape.empty()) return analytic;
+  // The same flow sampled on a grid: its interpolant is what a gridded field gives.
+  std::array<std::size_t, D> shape{};
+  for (int a = 0; a < D; ++a) shape[a] = f.sample_shape[a];
+  const Grid<D> grid = Grid<D>::uniform(analytic->domain(), shape);
+  const bool steady = f.flow != "swirl" && f.flow != "deformation";
+  const std::size_t count = f.sample_snapshots ? f.sample_snapshots : (steady ? 1 : 65);
+  std::vector<double> times;
+  for (std::size_t k = 0; k < count; ++k)
+    times.push_back(count == 1 ? c.time.start : c.time.start + (c.time.end - c.time.start) * double(k) / double(count - 1));
+  auto periodic = analytic->periodic();
+  for (int a = 0; a < D; ++a) periodic[a] = periodic[a] || periodic_axes<D>(f)[a];
+  return std::make_unique<GridVelocityField<D>>(grid, sample_on_grid<D>(*analytic, grid, times), order, periodic,
+                                                "sampled " + analytic->describe());
+}
+
+/// Linear interpolation of a gridded scalar, for an initial concentration from a file.
+template <int D>
+ScalarFunction<D> gridded_scalar(io::GridData<D> data, std::string origin) {
+  auto shared = std::make_shared<io::GridData<D>>(std::move(data));
+  for (std::size_t k = 0; k < shared->values.size(); ++k)
+    if (!std::isfinite(shared->values[k]))
+      throw InputError(fmt::format("{}: non-finite concentration at node {}; expected finite values", origin, k));
+  return [shared, origin](const Vec<D>& x) {
+    if (!shared->grid.bounds().contains(x))
+      throw InputError(fmt::format("{}: the concentration grid does not cover the seed point ({}); "
+                                   "expected the seed region inside {}",
+                                   origin, fmt::join(x, ", "), box_text(shared->grid.bounds())));
+    std::array<Stencil<2>, D> st;
+    for (int a = 0; a < D; ++a) st[a] = linear_stencil(shared->grid.axis(a), x[a]);
+    double v;
+    interpolate<D, 2, 1>(shared->grid, shared->values.data(), st, &v, nullptr);
+    return v;
+  };
+}
+
+template <int D>
+ScalarFunction<D> make_concentration(const CaseConfig& c) {
+  const ConcentrationConfig& k = c.seed.concentration;
+  if (k.kind == "value") return [v = k.value](const Vec<D>&) { return v; };
+  if (k.kind == "profile") {
+    Profile<D> p;
+    p.shape = k.profile == "gaussian" ? ProfileShape::gaussian
+              : k.profile == "cosine_bell" ? ProfileShape::cosine_bell : ProfileShape::sphere;
+    p.center = make_vec<D>(k.center);
+    p.size = k.size;
+    p.amplitude = k.amplitude;
+    return p;
+  }
+  if (k.kind == "expression") {
+    auto e = std::make_shared<Expression>(k.expression, c.file + ": seed.concentration.expression");
+    return [e](const Vec<D>& x) { return (*e)(x); };
+  }
+  if (io::vtk_grid_dimension(k.file) != D)
+    throw InputError(fmt::format("{}: the grid is not {}D as case.dimension says", k.file, D));
+  return gridded_scalar<D>(io::read_vtk_grid<D>(k.file, k.array, 1), k.file + " (array '" + k.array + "')");
+}
+
+template <int D>
+void require_inside(const Box<D>& inner, const Box<D>& outer, const std::string& what) {
+  for (int a = 0; a < D; ++a) {
+    const double tol = 1e-12 * outer.extent(a);
+    if (inner.lower[a] < outer.lower[a] - tol || inner.upper[a] > outer.upper[a] + tol)
+      throw InputError(fmt::format("{} {} extends outside the field's domain {} along {}", what, box_text(inner),
+                                   box_text(outer), axis_name(a)));
+  }
+}
+
+template <int D>
+InflowPatch<D> make_patch(const std::string& face, double spacing, double concentration) {
+  InflowPatch<D> p;
+  p.axis = face[0] - 'x';
+  p.upper_side = face.substr(1) == "max";
+  p.spacing = spacing;
+  p.concentration = concentration;
+  return p;
+}
+
+struct OutputSchedule {
+  std::vector<char> at_step;  ///< at_step[s]: write after step s (0: initial state)
+};
+
+template <int D>
+RunSummary run(const CaseConfig& c, const RunOptions& options) {
+  // ---- Build and check everything; nothing is written until this is done. ----
+  const auto field = make_field<D>(c);
+  const Box<D> domain = field->domain();
+  const auto periodic = field->periodic();
+
+  ParticleStore<D> particles;
+  double spacing = c.seed.spacing;
+  if (c.seed.enabled) {
+    const Box<D> region = c.seed.lower.empty() ? domain : make_box<D>(c.seed.lower, c.seed.upper);
+    require_inside(region, domain, c.file + ": [seed] region");
+    seed_lattice<D>(particles, region, c.seed.spacing, make_concentration<D>(c), c.seed.skip_zero);
+  }
+
+  std::vector<InflowPatch<D>> patches;
+  for (std::size_t k = 0; k < c.inflow.size(); ++k) {
+    const InflowConfig& in = c.inflow[k];
+    auto p = make_patch<D>(in.face, in.spacing, in.concentration);
+    if (periodic[p.axis])
+      throw ConfigError(fmt::format("{}: inflow[{}].face: {} is on the periodic axis {}", c.file, k, in.face, axis_name(p.axis)));
+    p.shape = in.shape == "disc" ? PatchShape::disc : in.shape == "rectangle" ? PatchShape::rectangle : PatchShape::face;
+    p.center = make_vec<D>(in.center);
+    p.size = make_vec<D>(in.size);
+    p.radius = in.radius;
+    patches.push_back(p);
+    if (spacing <= 0) spacing = in.spacing;
+  }
+  for (const auto& face : c.ambient_faces) {
+    auto p = make_patch<D>(face, c.ambient_spacing, c.ambient_concentration);
+    if (periodic[p.axis])
+      throw ConfigError(fmt::format("{}: ambient.faces: {} is on the periodic axis {}", c.file, face, axis_name(p.axis)));
+    patches.push_back(p);
+    if (spacing <= 0) spacing = c.ambient_spacing;
+  }
+  std::optional<Inflow<D>> inflow;
+  if (!patches.empty()) {
+    try {
+      inflow.emplace(patches, domain);
+    } catch (const ConfigError& e) {
+      throw ConfigError(c.file + ": " + e.what());
+    }
+  }
+
+  TransportOptions topt;
+  topt.scheme = c.time.scheme == "euler" ? TimeScheme::euler : c.time.scheme == "rk2" ? TimeScheme::rk2 : TimeScheme::rk4;
+  const auto& rc = c.reconstruction;
+  topt.method = rc.method == "rsf" ? Method::rsf : rc.method == "relax" ? Method::relax
+                : rc.method == "rsf+relax" ? Method::rsf_relax : Method::plain;
+  topt.relax_factor = rc.relax_factor;
+
+  ReconstructionOptions ropt;
+  ropt.method = topt.method;
+  ropt.kernel = rc.kernel == "wendland_c2" ? KernelType::wendland_c2 : rc.kernel == "wendland_c4" ? KernelType::wendland_c4
+                : rc.kernel == "gaussian" ? KernelType::gaussian : rc.kernel == "m4prime" ? KernelType::m4prime : KernelType::m4;
+  ropt.epsilon = rc.epsilon * spacing;
+  ropt.rsf_floor = rc.rsf_floor;
+  for (int a = 0; a < D; ++a) ropt.periodic[a] = periodic[a], ropt.period[a] = domain.extent(a);
+
+  const Box<D> out_box = rc.lower.empty() ? domain : make_box<D>(rc.lower, rc.upper);
+  std::array<std::size_t, D> out_shape{};
+  for (int a = 0; a < D; ++a)
+    out_shape[a] = rc.shape.empty() ? std::max<std::size_t>(2, std::size_t(std::llround(out_box.extent(a) / spacing)) + 1)
+                                    : rc.shape[a];
+  const Grid<D> out_grid = Grid<D>::uniform(out_box, out_shape);
+  std::vector<Vec<D>> probes;
+  for (const auto& p : rc.probes) probes.push_back(make_vec<D>(p));
+
+  const double span = c.time.end - c.time.start;
+  const auto steps = static_cast<std::size_t>(std::ceil(span / c.time.dt - 1e-9));
+  const double dt = span / double(steps);
+  std::vector<char> write_at(steps + 1, 0);
+  write_at[steps] = 1;
+  if (c.output.every)
+    for (std::size_t s = 0; s <= steps; s += c.output.every) write_at[s] = 1;
+  for (double t : c.output.times) {
+    const double s = (t - c.time.start) / dt;
+    const auto step = static_cast<std::size_t>(std::llround(s));
+    if (std::abs(s - double(step)) > 1e-6)
+      throw ConfigError(fmt::format("{}: output.times: {} is not a step boundary (steps of {} from {})", c.file, t, dt, c.time.start));
+    write_at[step] = 1;
+  }
+
+  if (options.threads > 0) omp_set_num_threads(options.threads);
+  Transport<D> transport(*field, std::move(particles), topt, std::move(inflow));
+
+  // ---- Outputs. ----
+  RunSummary summary;
+  summary.output = options.output.empty() ? c.output.directory : options.output;
+  summary.steps = steps;
+  summary.dt = dt;
+  std::error_code ec;
+  fs::create_directories(summary.output, ec);
+  if (ec) throw IoError(fmt::format("{}: cannot create the output folder: {}", summary.output, ec.message()));
+  const fs::path out_dir(summary.output);
+
+  io::PvdCollection particle_series, field_series;
+  std::string ledger_csv =
+      "step,time,particles,removed,emitted,initial,injected,outflow,relax,remesh,in_domain,residual,"
+      "min_volume_ratio,max_volume_ratio,wall_seconds\n";
+  std::string probe_csv;
+  if (!probes.empty()) {
+    probe_csv = "time";
+    for (std::size_t k = 0; k < probes.size(); ++k) probe_csv += fmt::format(",probe{}", k);
+    probe_csv += "\n";
+  }
+  auto note = [&](const std::string& file) {
+    if (std::find(summary.files.begin(), summary.files.end(), file) == summary.files.end()) summary.files.push_back(file);
+  };
+  auto write_outputs = [&](std::size_t step, double t) {
+    const std::string tag = fmt::format("{:06d}", step);
+    if (c.output.particles) {
+      const std::string name = "particles_" + tag + ".vtp";
+      io::write_particles_vtp<D>((out_dir / name).string(), transport.particles());
+      particle_series.add(t, name);
+      particle_series.write((out_dir / "particles.pvd").string());
+      note(name), note("particles.pvd");
+    }
+    if (c.output.fields) {
+      const auto rec = reconstruct<D>(transport.particles(), GridTargets<D>{out_grid}, ropt);
+      const std::string name = "field_" + tag + ".vti";
+      io::write_grid<D>((out_dir / name).string(), out_grid,
+                        {{"concentration", &rec.concentration, 1}, {"density", &rec.density, 1}});
+      field_series.add(t, name);
+      field_series.write((out_dir / "field.pvd").string());
+      note(name), note("field.pvd");
+    }
+    if (!probes.empty()) {
+      const auto rec = reconstruct<D>(transport.particles(), PointTargets<D>{probes}, ropt);
+      probe_csv += fmt::format("{:.17g}", t);
+      for (double v : rec.concentration) probe_csv += fmt::format(",{:.17g}", v);
+      probe_csv += "\n";
+      io::write_text_atomically((out_dir / "probes.csv").string(), probe_csv);
+      note("probes.csv");
+    }
+  };
+
+  Progress progress(steps, !options.quiet);
+  auto ledger_row = [&](std::size_t step, double t, const StepReport& r) {
+    const MassLedger& l = transport.ledger();
+    ledger_csv += fmt::format("{},{:.17g},{},{},{},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.6e},{:.17g},{:.17g},{:.3f}\n",
+                              step, t, transport.particles().size(), r.removed, r.injected, l.initial,
+                              l.injected.value(), l.outflow.value(), l.relax.value(), l.remesh.value(), l.in_domain,
+                              l.residual(), r.min_volume_ratio, r.max_volume_ratio, progress.seconds());
+  };
+  ledger_row(0, c.time.start, StepReport{});
+  if (write_at[0]) write_outputs(0, c.time.start);
+  for (std::size_t s = 1; s <= steps; ++s) {
+    const double t0 = c.time.start + double(s - 1) * dt;
+    const double t1 = s == steps ? c.time.end : c.time.start + double(s) * dt;
+    const StepReport report = transport.step(t0, dt);
+    ledger_row(s, t1, report);
+    if (write_at[s]) {
+      write_outputs(s, t1);
+      io::write_text_atomically((out_dir / "ledger.csv").string(), ledger_csv);
+      note("ledger.csv");
+    }
+    progress.update(s, t1, transport.particles().size());
+  }
+
+  const MassLedger& l = transport.ledger();
+  summary.particles = transport.particles().size();
+  summary.initial = l.initial;
+  summary.injected = l.injected.value();
+  summary.outflow = l.outflow.value();
+  summary.relax = l.relax.value();
+  summary.remesh = l.remesh.value();
+  summary.in_domain = l.in_domain;
+  summary.residual = l.residual();
+  if (!options.quiet) {
+    fmt::print("partrans: {} ({}D, {}), {} steps of {:.6g}, {} particles at the end, {:.2f} s\n", c.name, D,
+               field->describe(), steps, dt, summary.particles, progress.seconds());
+    fmt::print("mass ledger (tracer units):\n");
+    fmt::print("  initial     {:+.12e}\n  injected    {:+.12e}\n  outflow     {:+.12e}\n", summary.initial,
+               summary.injected, summary.outflow);
+    fmt::print("  relax       {:+.12e}\n  remesh      {:+.12e}\n  in domain   {:+.12e}\n", summary.relax,
+               summary.remesh, summary.in_domain);
+    fmt::print("  residual    {:+.3e}  (initial + injected - outflow + relax + remesh - in domain)\n", summary.residual);
+    fmt::print("outputs in {}/\n", summary.output);
+  }
+  return summary;
+}
+
+}  // namespace
+
+RunSummary run_case(const CaseConfig& config, const RunOptions& options) {
+  return config.dimension == 2 ? run<2>(config, options) : run<3>(config, options);
+}
+
+}  // namespace partrans::app

@@ -1,0 +1,330 @@
+// Reading .vti / .vtr files with VTK's XML readers onto partrans grids.
+#include "partrans/io/vtk_reader.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cctype>
+#include <cerrno>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <system_error>
+
+#include <fmt/format.h>
+#include <vtkAbstractArray.h>
+#include <vtkDataArray.h>
+#include <vtkDataArraySelection.h>
+#include <vtkDataSet.h>
+#include <vtkDoubleArray.h>
+#include <vtkImageData.h>
+#include <vtkInformation.h>
+#include <vtkMatrix3x3.h>
+#include <vtkNew.h>
+#include <vtkPointData.h>
+#include <vtkRectilinearGrid.h>
+#include <vtkSmartPointer.h>
+#include <vtkStreamingDemandDrivenPipeline.h>
+#include <vtkXMLImageDataReader.h>
+#include <vtkXMLRectilinearGridReader.h>
+
+#include "detail/vtk_messages.hpp"
+#include "partrans/core/error.hpp"
+
+namespace partrans::io {
+
+namespace {
+
+namespace fs = std::filesystem;
+
+enum class Format { image_data, rectilinear_grid };
+
+const char* format_name(Format f) { return f == Format::image_data ? "ImageData" : "RectilinearGrid"; }
+
+/// A VTK XML reader that also says whether it failed: VTK keeps that in protected flags and
+/// leaves GetErrorCode() at 0.
+template <class Reader>
+class CheckedReader : public Reader {
+public:
+  static CheckedReader* New() { VTK_STANDARD_NEW_BODY(CheckedReader); }
+  bool failed() const { return this->InformationError || this->DataError || this->ReadError; }
+};
+
+using CheckedImageReader = CheckedReader<vtkXMLImageDataReader>;
+using CheckedRectilinearReader = CheckedReader<vtkXMLRectilinearGridReader>;
+
+void require_readable(const std::string& path) {
+  std::error_code ec;
+  PARTRANS_REQUIRE(!fs::is_directory(path, ec), IoError, path + ": cannot open file (it is a folder)");
+  errno = 0;
+  std::ifstream in(path, std::ios::binary);
+  if (!in) {
+    const int code = errno;
+    throw IoError(code ? fmt::format("{}: cannot open file ({})", path,
+                                     std::error_code(code, std::generic_category()).message())
+                       : path + ": cannot open file");
+  }
+}
+
+Format format_of(const std::string& path) {
+  std::string ext = fs::path(path).extension().string();
+  std::transform(ext.begin(), ext.end(), ext.begin(),
+                 [](unsigned char ch) { return static_cast<char>(std::tolower(ch)); });
+  if (ext == ".vti") return Format::image_data;
+  if (ext == ".vtr") return Format::rectilinear_grid;
+  throw IoError(fmt::format("{}: unsupported file extension {}; supported: .vti (VTK XML ImageData), "
+                            ".vtr (VTK XML RectilinearGrid)",
+                            path, ext.empty() ? std::string("(none)") : "'" + ext + "'"));
+}
+
+/// One opened file: the reader, its messages and what it has read so far.
+class VtkGridFile {
+public:
+  explicit VtkGridFile(std::string path) : path_(std::move(path)) {
+    require_readable(path_);
+    format_ = format_of(path_);
+    if (format_ == Format::image_data) {
+      auto r = vtkSmartPointer<CheckedImageReader>::New();
+      failed_ = [p = r.Get()] { return p->failed(); };
+      reader_ = r;
+    } else {
+      auto r = vtkSmartPointer<CheckedRectilinearReader>::New();
+      failed_ = [p = r.Get()] { return p->failed(); };
+      reader_ = r;
+    }
+    messages_.watch(reader_.Get());
+    reader_->SetFileName(path_.c_str());
+  }
+
+  const std::string& path() const { return path_; }
+
+  [[noreturn]] void invalid(const std::string& detail) const {
+    throw IoError(fmt::format("{}: not a valid VTK {} file ({})", path_, format_name(format_), detail));
+  }
+
+  /// Reads the XML header: extent and array names, no data.
+  void read_information() {
+    const int ok = reader_->GetExecutive()->UpdateInformation();
+    check(ok, "could not read the file header");
+  }
+
+  /// The whole extent (i0 i1 j0 j1 k0 k1) after read_information().
+  std::array<int, 6> whole_extent() const {
+    std::array<int, 6> ext{0, -1, 0, -1, 0, -1};
+    vtkInformation* info = reader_->GetOutputInformation(0);
+    if (!info || !info->Has(vtkStreamingDemandDrivenPipeline::WHOLE_EXTENT()))
+      invalid("no WholeExtent");
+    info->Get(vtkStreamingDemandDrivenPipeline::WHOLE_EXTENT(), ext.data());
+    return ext;
+  }
+
+  /// After read_information(): whether the file declares point array `name`.
+  bool has_point_array(const std::string& name) const {
+    return reader_->GetPointDataArraySelection()->ArrayExists(name.c_str()) != 0;
+  }
+
+  /// Restricts the next read() to point array `name` (no cell data).
+  void select_only(const std::string& name) {
+    reader_->GetPointDataArraySelection()->DisableAllArrays();
+    reader_->GetPointDataArraySelection()->EnableArray(name.c_str());
+    reader_->GetCellDataArraySelection()->DisableAllArrays();
+  }
+
+  /// Reads the data; the output is a grid with consistent point arrays.
+  vtkDataSet* read() {
+    const int ok = reader_->GetExecutive()->Update();
+    check(ok, "could not read the data");
+    auto* data = vtkDataSet::SafeDownCast(reader_->GetOutputDataObject(0));
+    if (!data) invalid("the reader produced no data set");
+    if (data->GetNumberOfPoints() == 0) invalid("no points");
+    vtkPointData* pd = data->GetPointData();
+    for (int i = 0; i < pd->GetNumberOfArrays(); ++i) {
+      vtkAbstractArray* a = pd->GetAbstractArray(i);
+      if (a->GetNumberOfTuples() != data->GetNumberOfPoints())
+        invalid(fmt::format("point array '{}' has {} tuples for {} points", a->GetName() ? a->GetName() : "",
+                            a->GetNumberOfTuples(), data->GetNumberOfPoints()));
+    }
+    return data;
+  }
+
+  Format format() const { return format_; }
+
+private:
+  void check(int ok, const char* fallback) const {
+    if (!ok || failed_() || messages_.has_errors()) invalid(messages_.errors(fallback));
+  }
+
+  std::string path_;
+  Format format_ = Format::image_data;
+  detail::VtkMessages messages_;  // before the reader: outlives it
+  vtkSmartPointer<vtkXMLReader> reader_;
+  std::function<bool()> failed_;
+};
+
+std::string shape_text(const std::array<int, 3>& dims) {
+  return fmt::format("{}x{}x{}", dims[0], dims[1], dims[2]);
+}
+
+std::array<int, 3> dimensions(const std::array<int, 6>& ext) {
+  return {ext[1] - ext[0] + 1, ext[3] - ext[2] + 1, ext[5] - ext[4] + 1};
+}
+
+template <int D>
+void require_dimension(const VtkGridFile& file, const std::array<int, 3>& dims) {
+  for (int a = 0; a < 3; ++a)
+    if (dims[a] < 1) file.invalid(fmt::format("empty extent along axis {}", a));
+  if constexpr (D == 2) {
+    PARTRANS_REQUIRE(dims[2] == 1, IoError,
+                     fmt::format("{}: the grid is 3D ({} nodes); expected a 2D grid (a single node "
+                                 "along z)",
+                                 file.path(), shape_text(dims)));
+    PARTRANS_REQUIRE(dims[0] >= 2 && dims[1] >= 2, IoError,
+                     fmt::format("{}: the grid has {} nodes; expected at least 2 nodes along x and y",
+                                 file.path(), shape_text(dims)));
+  } else {
+    PARTRANS_REQUIRE(dims[0] >= 2 && dims[1] >= 2 && dims[2] >= 2, IoError,
+                     fmt::format("{}: the grid has {} nodes; expected a 3D grid (at least 2 nodes on "
+                                 "every axis){}",
+                                 file.path(), shape_text(dims), dims[2] == 1 ? ", it is 2D" : ""));
+  }
+}
+
+template <int D>
+Grid<D> grid_of_image(const VtkGridFile& file, vtkImageData* image) {
+  const double* direction = image->GetDirectionMatrix()->GetData();
+  for (int k = 0; k < 9; ++k)
+    if (direction[k] != (k % 4 == 0 ? 1.0 : 0.0))
+      file.invalid("the Direction matrix is not the identity; rotated images are not supported");
+  std::array<int, 6> ext{};
+  image->GetExtent(ext.data());
+  const double* origin = image->GetOrigin();
+  const double* spacing = image->GetSpacing();
+  std::array<Axis, D> axes;
+  for (int a = 0; a < D; ++a) {
+    if (!(spacing[a] > 0) || !std::isfinite(spacing[a]) || !std::isfinite(origin[a]))
+      file.invalid(fmt::format("axis {} has origin {} and spacing {}; expected a finite origin and "
+                               "a positive spacing",
+                               "xyz"[a], origin[a], spacing[a]));
+    const double first = origin[a] + ext[2 * a] * spacing[a];
+    const double last = origin[a] + ext[2 * a + 1] * spacing[a];
+    axes[a] = Axis::uniform(first, last, static_cast<std::size_t>(ext[2 * a + 1] - ext[2 * a] + 1));
+  }
+  return Grid<D>(std::move(axes));
+}
+
+template <int D>
+Grid<D> grid_of_rectilinear(const VtkGridFile& file, vtkRectilinearGrid* rg) {
+  std::array<vtkDataArray*, 3> coords{rg->GetXCoordinates(), rg->GetYCoordinates(), rg->GetZCoordinates()};
+  int dims[3];
+  rg->GetDimensions(dims);
+  std::array<Axis, D> axes;
+  for (int a = 0; a < D; ++a) {
+    if (!coords[a] || coords[a]->GetNumberOfTuples() != dims[a])
+      file.invalid(fmt::format("{} coordinates: expected {} values, found {}", "xyz"[a], dims[a],
+                               coords[a] ? coords[a]->GetNumberOfTuples() : 0));
+    std::vector<double> nodes(static_cast<std::size_t>(dims[a]));
+    for (std::size_t i = 0; i < nodes.size(); ++i) {
+      nodes[i] = coords[a]->GetComponent(static_cast<vtkIdType>(i), 0);
+      if (!std::isfinite(nodes[i]) || (i > 0 && !(nodes[i] > nodes[i - 1])))
+        file.invalid(fmt::format("{} coordinates must be finite and strictly increasing (node {} is "
+                                 "{} after {})",
+                                 "xyz"[a], i, nodes[i], i > 0 ? nodes[i - 1] : nodes[i]));
+    }
+    axes[a] = Axis::from_nodes(std::move(nodes));
+  }
+  return Grid<D>(std::move(axes));
+}
+
+std::string component_text(int n) { return fmt::format("{} component{}", n, n == 1 ? "" : "s"); }
+
+std::vector<std::pair<std::string, int>> arrays_of(vtkPointData* pd) {
+  std::vector<std::pair<std::string, int>> out;
+  for (int i = 0; i < pd->GetNumberOfArrays(); ++i) {
+    vtkAbstractArray* a = pd->GetAbstractArray(i);
+    out.emplace_back(a->GetName() ? a->GetName() : "", a->GetNumberOfComponents());
+  }
+  return out;
+}
+
+}  // namespace
+
+int vtk_grid_dimension(const std::string& path) {
+  VtkGridFile file(path);
+  file.read_information();
+  const auto dims = dimensions(file.whole_extent());
+  if (dims[0] < 1 || dims[1] < 1 || dims[2] < 1) file.invalid("empty WholeExtent");
+  return dims[2] == 1 ? 2 : 3;
+}
+
+std::vector<std::pair<std::string, int>> vtk_point_arrays(const std::string& path) {
+  VtkGridFile file(path);
+  return arrays_of(file.read()->GetPointData());
+}
+
+template <int D>
+GridData<D> read_vtk_grid(const std::string& path, const std::string& array, int components) {
+  PARTRANS_REQUIRE(components >= 1, ConfigError,
+                   fmt::format("read_vtk_grid: {}: expected components >= 1, got {}", path, components));
+  VtkGridFile file(path);
+  file.read_information();
+  require_dimension<D>(file, dimensions(file.whole_extent()));
+
+  if (!file.has_point_array(array)) {
+    std::string present;
+    for (const auto& [name, n] : arrays_of(file.read()->GetPointData()))
+      present += fmt::format("{}{} ({})", present.empty() ? "" : ", ", name, component_text(n));
+    throw IoError(fmt::format("{}: no point array '{}'; arrays present: {}", path, array,
+                              present.empty() ? std::string("none") : present));
+  }
+  file.select_only(array);
+  vtkDataSet* data = file.read();
+
+  GridData<D> out;
+  int dims[3] = {0, 0, 0};
+  if (auto* image = vtkImageData::SafeDownCast(data)) {
+    image->GetDimensions(dims);
+    require_dimension<D>(file, {dims[0], dims[1], dims[2]});
+    out.grid = grid_of_image<D>(file, image);
+  } else if (auto* rg = vtkRectilinearGrid::SafeDownCast(data)) {
+    rg->GetDimensions(dims);
+    require_dimension<D>(file, {dims[0], dims[1], dims[2]});
+    out.grid = grid_of_rectilinear<D>(file, rg);
+  } else {
+    file.invalid(fmt::format("unexpected data set type {}", data->GetClassName()));
+  }
+
+  vtkAbstractArray* abstract = data->GetPointData()->GetAbstractArray(array.c_str());
+  if (!abstract) file.invalid(fmt::format("point array '{}' is declared but was not read", array));
+  vtkDataArray* values = vtkDataArray::SafeDownCast(abstract);
+  PARTRANS_REQUIRE(values, IoError,
+                   fmt::format("{}: point array '{}' is of type {}; expected a numeric array", path, array,
+                               abstract->GetClassName()));
+  const int have = values->GetNumberOfComponents();
+  const bool drop_z = D == 2 && components == 2 && have == 3;
+  PARTRANS_REQUIRE(have == components || drop_z, IoError,
+                   fmt::format("{}: point array '{}' has {}; expected {}{}", path, array,
+                               component_text(have), components,
+                               D == 2 && components == 2 ? " (or 3, the third dropped)" : ""));
+
+  const std::size_t nodes = out.grid.node_count();
+  PARTRANS_REQUIRE(static_cast<std::size_t>(values->GetNumberOfTuples()) == nodes, IoError,
+                   fmt::format("{}: not a valid VTK {} file (point array '{}' has {} tuples for {} nodes)",
+                               path, format_name(file.format()), array, values->GetNumberOfTuples(), nodes));
+  out.components = components;
+  out.values.resize(nodes * static_cast<std::size_t>(components));
+  if (auto* doubles = vtkDoubleArray::SafeDownCast(values); doubles && !drop_z) {
+    const double* src = doubles->GetPointer(0);
+    std::copy(src, src + out.values.size(), out.values.begin());
+  } else {
+    for (std::size_t n = 0; n < nodes; ++n)
+      for (int c = 0; c < components; ++c)
+        out.values[n * static_cast<std::size_t>(components) + static_cast<std::size_t>(c)] =
+            values->GetComponent(static_cast<vtkIdType>(n), c);
+  }
+  return out;
+}
+
+template GridData<2> read_vtk_grid<2>(const std::string&, const std::string&, int);
+template GridData<3> read_vtk_grid<3>(const std::string&, const std::string&, int);
+
+}  // namespace partrans::io

@@ -1,0 +1,126 @@
+// Case-file reading: the valid keys, and one clear message for each kind of mistake.
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include "case_text.hpp"
+#include "partrans/app/case_config.hpp"
+#include "partrans/core/error.hpp"
+
+using partrans::ConfigError;
+using partrans::app::read_case_file;
+using partrans::testing::replace;
+using partrans::testing::small_swirl_case;
+using partrans::testing::TempDir;
+using ::testing::HasSubstr;
+
+namespace {
+
+/// The message of the ConfigError that reading `text` raises ("" if none).
+std::string error_of(const std::string& text) {
+  TempDir dir;
+  const auto path = dir.file("case.toml", text);
+  try {
+    read_case_file(path);
+  } catch (const ConfigError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+}  // namespace
+
+TEST(CaseFile, ReadsTheValidCase) {
+  TempDir dir;
+  const auto c = read_case_file(dir.file("case.toml", small_swirl_case()));
+  EXPECT_EQ(c.dimension, 2);
+  EXPECT_EQ(c.field.flow, "swirl");
+  EXPECT_DOUBLE_EQ(c.field.period, 1.5);
+  EXPECT_DOUBLE_EQ(c.seed.spacing, 0.025);
+  EXPECT_EQ(c.seed.concentration.profile, "cosine_bell");
+  EXPECT_EQ(c.reconstruction.method, "rsf");
+  EXPECT_EQ(c.reconstruction.kernel, "m4");  // default
+  EXPECT_DOUBLE_EQ(c.reconstruction.epsilon, 1.5);
+  EXPECT_EQ(c.time.scheme, "rk4");
+  EXPECT_EQ(c.output.every, 5u);
+}
+
+TEST(CaseFile, UnknownKeyListsTheValidOnesAndSuggests) {
+  const auto msg = error_of(replace(small_swirl_case(), "method = \"rsf\"", "methd = \"rsf\""));
+  EXPECT_THAT(msg, HasSubstr("case.toml:"));
+  EXPECT_THAT(msg, HasSubstr("unknown key 'methd' in [reconstruction]"));
+  EXPECT_THAT(msg, HasSubstr("did you mean 'method'?"));
+  EXPECT_THAT(msg, HasSubstr("valid keys: method, relax_factor, kernel, epsilon"));
+}
+
+TEST(CaseFile, UnknownKeyNamesItsLine) {
+  const auto msg = error_of(replace(small_swirl_case(), "dt = 0.01", "dt = 0.01\nstep = 3"));
+  EXPECT_THAT(msg, HasSubstr("case.toml:20:"));
+  EXPECT_THAT(msg, HasSubstr("unknown key 'step' in [time]"));
+}
+
+TEST(CaseFile, WrongTypeSaysWhatWasExpected) {
+  const auto msg = error_of(replace(small_swirl_case(), "dt = 0.01", "dt = \"small\""));
+  EXPECT_THAT(msg, HasSubstr("time.dt: expected a number, got the string \"small\""));
+  EXPECT_THAT(msg, HasSubstr("case.toml:19:"));
+}
+
+TEST(CaseFile, WrongArrayLength) {
+  const auto msg = error_of(replace(small_swirl_case(), "center = [0.5, 0.75]", "center = [0.5, 0.75, 0.1]"));
+  EXPECT_THAT(msg, HasSubstr("seed.concentration.center: expected an array of 2 numbers"));
+}
+
+TEST(CaseFile, UnknownChoiceListsTheOptions) {
+  const auto msg = error_of(replace(small_swirl_case(), "method = \"rsf\"", "method = \"magic\""));
+  EXPECT_THAT(msg, HasSubstr("reconstruction.method: 'magic' is not one of: plain, rsf, relax, rsf+relax"));
+}
+
+TEST(CaseFile, MalformedTomlNamesTheLine) {
+  const auto msg = error_of(replace(small_swirl_case(), "dt = 0.01", "dt = = 0.01"));
+  EXPECT_THAT(msg, HasSubstr("case.toml:19:"));
+  EXPECT_THAT(msg, HasSubstr("not valid TOML"));
+}
+
+TEST(CaseFile, MissingFileIsAnError) {
+  try {
+    read_case_file("/nonexistent/case.toml");
+    FAIL() << "expected an error";
+  } catch (const ConfigError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("/nonexistent/case.toml: cannot read the case file"));
+  }
+}
+
+TEST(CaseFile, FlowOfTheWrongDimension) {
+  const auto msg = error_of(replace(small_swirl_case(), "dimension = 2", "dimension = 3"));
+  EXPECT_THAT(msg, HasSubstr("the swirl flow is 2D but case.dimension is 3"));
+}
+
+TEST(CaseFile, ParameterOfAnotherFlowIsRejected) {
+  const auto msg = error_of(replace(small_swirl_case(), "period = 1.5", "period = 1.5\nomega = 2.0"));
+  EXPECT_THAT(msg, HasSubstr("field.omega: not a parameter of the swirl flow"));
+}
+
+TEST(CaseFile, ConcentrationNeedsExactlyOneSource) {
+  const auto msg = error_of(replace(small_swirl_case(), "profile = \"cosine_bell\"", "profile = \"cosine_bell\"\nvalue = 1.0"));
+  EXPECT_THAT(msg, HasSubstr("expected exactly one of value, profile, expression, file"));
+}
+
+TEST(CaseFile, RelaxFactorRange) {
+  const auto msg = error_of(replace(small_swirl_case(), "method = \"rsf\"", "method = \"relax\"\nrelax_factor = 1.5"));
+  EXPECT_THAT(msg, HasSubstr("reconstruction.relax_factor: expected a number in [0, 1]"));
+}
+
+TEST(CaseFile, NegativeSpacing) {
+  const auto msg = error_of(replace(small_swirl_case(), "spacing = 0.025", "spacing = -0.025"));
+  EXPECT_THAT(msg, HasSubstr("seed.spacing: expected a positive number, got -0.025"));
+}
+
+TEST(CaseFile, OutputTimeOutsideTheRun) {
+  const auto msg = error_of(replace(small_swirl_case(), "every = 5", "times = [0.5]"));
+  EXPECT_THAT(msg, HasSubstr("output time 0.5 lies outside [start, end] = [0, 0.1]"));
+}
+
+TEST(CaseFile, VtkFieldNeedsAFile) {
+  const auto msg = error_of(replace(small_swirl_case(), "type = \"analytic\"\nflow = \"swirl\"\nperiod = 1.5",
+                                    "type = \"vtk\""));
+  EXPECT_THAT(msg, HasSubstr("give either 'file' (a steady field) or 'files' with 'times'"));
+}

@@ -1,0 +1,87 @@
+// The command line as a user runs it: exit statuses, messages, and no output on bad input.
+#include <array>
+#include <cstdio>
+#include <filesystem>
+#include <string>
+#include <sys/wait.h>
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include "case_text.hpp"
+
+namespace fs = std::filesystem;
+using partrans::testing::replace;
+using partrans::testing::small_swirl_case;
+using partrans::testing::TempDir;
+using ::testing::HasSubstr;
+
+namespace {
+
+struct Result {
+  int status;
+  std::string output;  // stdout and stderr together
+};
+
+Result partrans_cli(const std::string& args) {
+  const std::string cmd = std::string(PARTRANS_BINARY_DIR) + "/bin/partrans " + args + " 2>&1";
+  FILE* pipe = popen(cmd.c_str(), "r");
+  std::string out;
+  std::array<char, 4096> buf;
+  while (std::fgets(buf.data(), buf.size(), pipe)) out += buf.data();
+  const int raw = pclose(pipe);
+  return {WIFEXITED(raw) ? WEXITSTATUS(raw) : -1, out};
+}
+
+}  // namespace
+
+TEST(Cli, HelpAndVersion) {
+  auto r = partrans_cli("--help");
+  EXPECT_EQ(r.status, 0);
+  EXPECT_THAT(r.output, HasSubstr("run"));
+  r = partrans_cli("--version");
+  EXPECT_EQ(r.status, 0);
+  EXPECT_THAT(r.output, HasSubstr("partrans 0."));
+  r = partrans_cli("run --help");
+  EXPECT_EQ(r.status, 0);
+  EXPECT_THAT(r.output, HasSubstr("--threads"));
+}
+
+TEST(Cli, UsageErrorsExitWith2) {
+  EXPECT_EQ(partrans_cli("").status, 2);
+  EXPECT_EQ(partrans_cli("frobnicate").status, 2);
+  EXPECT_EQ(partrans_cli("run").status, 2);
+  EXPECT_EQ(partrans_cli("run case.toml --threads 0").status, 2);
+}
+
+TEST(Cli, RunWritesOutputsAndTheLedger) {
+  TempDir dir;
+  const auto file = dir.file("case.toml", small_swirl_case());
+  const auto r = partrans_cli("run " + file + " --output " + (dir.path() / "out").string() + " --threads 2");
+  EXPECT_EQ(r.status, 0) << r.output;
+  EXPECT_THAT(r.output, HasSubstr("mass ledger"));
+  EXPECT_THAT(r.output, HasSubstr("residual"));
+  EXPECT_TRUE(fs::exists(dir.path() / "out" / "field_000010.vti"));
+}
+
+TEST(Cli, BadInputGivesOneMessageStatus2AndNoOutput) {
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {replace(small_swirl_case(), "dt = 0.01", "dt = \"x\""), "time.dt: expected a number"},
+      {replace(small_swirl_case(), "kernel", "kernel") + "\n[output2]\n", "unknown key 'output2'"},
+      {replace(small_swirl_case(), "spacing = 0.025", "spacing = 0.025\nlower = [-1, 0]\nupper = [1, 1]"),
+       "extends outside the field's domain"},
+      {replace(small_swirl_case(), "type = \"analytic\"\nflow = \"swirl\"\nperiod = 1.5", "type = \"vtk\"\nfile = \"missing.vti\""),
+       "missing.vti"},
+  };
+  for (const auto& [text, expected] : cases) {
+    TempDir dir;
+    const auto file = dir.file("case.toml", text);
+    const auto out = dir.path() / "out";
+    const auto r = partrans_cli("run " + file + " --output " + out.string());
+    EXPECT_EQ(r.status, 2) << r.output;
+    EXPECT_THAT(r.output, HasSubstr("partrans: error: "));
+    EXPECT_THAT(r.output, HasSubstr(expected));
+    EXPECT_EQ(std::count(r.output.begin(), r.output.end(), '\n'), 1) << r.output;
+    EXPECT_FALSE(fs::exists(out));
+  }
+}

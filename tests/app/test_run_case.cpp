@@ -1,0 +1,175 @@
+// Whole cases through run_case: outputs, the mass ledger, and bad input caught before any
+// output is created.
+#include <cmath>
+#include <filesystem>
+#include <limits>
+
+#include <fmt/format.h>
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include "case_text.hpp"
+#include "partrans/app/case_config.hpp"
+#include "partrans/app/run_case.hpp"
+#include "partrans/core/error.hpp"
+#include "partrans/io/vtk_writer.hpp"
+
+namespace fs = std::filesystem;
+using namespace partrans;
+using partrans::app::read_case_file;
+using partrans::app::run_case;
+using partrans::testing::replace;
+using partrans::testing::small_swirl_case;
+using partrans::testing::TempDir;
+using ::testing::HasSubstr;
+
+namespace {
+
+app::RunSummary run_text(const TempDir& dir, const std::string& text, const std::string& out = "out") {
+  const auto config = read_case_file(dir.file("case.toml", text));
+  return run_case(config, {(dir.path() / out).string(), 0, true});
+}
+
+/// Runs `text` expecting an error of type E; returns its message and checks no output exists.
+template <class E>
+std::string failure_of(const TempDir& dir, const std::string& text) {
+  try {
+    run_text(dir, text);
+  } catch (const E& e) {
+    EXPECT_FALSE(fs::exists(dir.path() / "out")) << "output created despite the error";
+    return e.what();
+  }
+  ADD_FAILURE() << "expected an error";
+  return "";
+}
+
+/// A uniform flow through [0,2]x[0,1] fed by a jet patch and an ambient fill on xmin.
+std::string channel_case(int dimension) {
+  const bool three = dimension == 3;
+  return fmt::format(R"([case]
+dimension = {0}
+[field]
+flow = "uniform"
+lower = [0, 0{1}]
+upper = [2, 1{2}]
+velocity = [1.0, 0{1}]
+[[inflow]]
+face = "xmin"
+shape = "disc"
+center = [0, 0.5{3}]
+radius = 0.2
+concentration = 1.0
+spacing = 0.05
+[ambient]
+faces = ["xmin"]
+spacing = 0.05
+[time]
+dt = 0.02
+end = 3.0
+[reconstruction]
+method = "rsf"
+shape = [21, 11{4}]
+[output]
+particles = false
+)",
+                     dimension, three ? ", 0" : "", three ? ", 1" : "", three ? ", 0.5" : "", three ? ", 11" : "");
+}
+
+}  // namespace
+
+TEST(RunCase, WritesTheOutputsAndClosesTheLedger) {
+  TempDir dir;
+  const auto s = run_text(dir, small_swirl_case());
+  EXPECT_EQ(s.steps, 10u);
+  EXPECT_DOUBLE_EQ(s.dt, 0.01);
+  for (const char* f : {"particles_000000.vtp", "particles_000005.vtp", "particles_000010.vtp", "field_000010.vti",
+                        "field.pvd", "particles.pvd", "ledger.csv"})
+    EXPECT_TRUE(fs::exists(dir.path() / "out" / f)) << f;
+  // No temporary file is left behind.
+  for (const auto& entry : fs::directory_iterator(dir.path() / "out"))
+    EXPECT_EQ(entry.path().filename().string().find(".tmp"), std::string::npos) << entry.path();
+  EXPECT_LE(std::abs(s.residual), 1e-13 * s.initial);
+  EXPECT_NEAR(s.in_domain, s.initial, 1e-12 * s.initial);  // plain weights, nothing leaves
+}
+
+TEST(RunCase, InflowAndOutflowLedgerClosesIn2DAnd3D) {
+  for (int d : {2, 3}) {
+    TempDir dir;
+    const auto s = run_text(dir, channel_case(d));
+    EXPECT_GT(s.outflow, 0) << d;
+    EXPECT_GT(s.injected, 0) << d;
+    EXPECT_LE(std::abs(s.residual), 1e-12 * s.injected) << d;
+    // Jet of concentration 1, speed 1, exact area (2 r in 2D, pi r^2 in 3D) for 3 time units;
+    // the emitted mass lags the flux by less than one particle per emission point.
+    const double area = d == 2 ? 0.4 : M_PI * 0.04;
+    const double exact = area * 3.0;
+    EXPECT_NEAR(s.injected, exact, 0.02 * exact) << d;
+  }
+}
+
+TEST(RunCase, SeedOutsideTheFieldIsAnInputError) {
+  TempDir dir;
+  const auto msg = failure_of<InputError>(dir, replace(small_swirl_case(), "spacing = 0.025",
+                                                       "spacing = 0.025\nlower = [0.5, 0.5]\nupper = [1.5, 1.0]"));
+  EXPECT_THAT(msg, HasSubstr("case.toml: [seed] region"));
+  EXPECT_THAT(msg, HasSubstr("extends outside the field's domain [0, 1] x [0, 1] along x"));
+}
+
+TEST(RunCase, MissingVelocityFileIsAnIoError) {
+  TempDir dir;
+  const auto msg = failure_of<IoError>(
+      dir, replace(small_swirl_case(), "type = \"analytic\"\nflow = \"swirl\"\nperiod = 1.5", "type = \"vtk\"\nfile = \"nothere.vti\""));
+  EXPECT_THAT(msg, HasSubstr("nothere.vti"));
+}
+
+TEST(RunCase, VelocityFileChecks) {
+  TempDir dir;
+  const Grid<2> grid = Grid<2>::uniform({{0, 0}, {1, 1}}, {11, 11});
+  std::vector<double> u(grid.node_count() * 2, 0.0);
+  for (std::size_t k = 0; k < grid.node_count(); ++k) u[2 * k] = 5.0;  // u = (5, 0)
+  io::write_grid<2>((dir.path() / "u.vti").string(), grid, {{"U", &u, 2}});
+  const std::string vtk_case =
+      replace(small_swirl_case(), "type = \"analytic\"\nflow = \"swirl\"\nperiod = 1.5", "type = \"vtk\"\nfile = \"u.vti\"");
+  // A good file runs.
+  const auto s = run_text(dir, vtk_case, "good");
+  // In 0.1 time units the flow carries the bell's centre to x = 1: about half leaves.
+  EXPECT_NEAR(s.outflow, 0.5 * s.initial, 0.05 * s.initial);
+  EXPECT_LE(std::abs(s.residual), 1e-12 * s.initial);
+  // Without the named array.
+  EXPECT_THAT(failure_of<IoError>(dir, replace(vtk_case, "file = \"u.vti\"", "file = \"u.vti\"\narray = \"velocity\"")),
+              HasSubstr("no point array 'velocity'"));
+  // With a NaN.
+  u[2 * 17 + 1] = std::numeric_limits<double>::quiet_NaN();
+  io::write_grid<2>((dir.path() / "u.vti").string(), grid, {{"U", &u, 2}});
+  const auto msg = failure_of<InputError>(dir, vtk_case);
+  EXPECT_THAT(msg, HasSubstr("u.vti"));
+  EXPECT_THAT(msg, HasSubstr("non-finite velocity (component y)"));
+  EXPECT_THAT(msg, HasSubstr("node 17"));
+}
+
+TEST(RunCase, ExpressionConcentration) {
+  TempDir dir;
+  const auto s = run_text(dir, replace(replace(replace(small_swirl_case(), "profile = \"cosine_bell\"", "expression = \"x < 0.5 ? 2 : 0\""),
+                                               "center = [0.5, 0.75]\n", ""),
+                                       "radius = 0.15\n", ""));
+  EXPECT_NEAR(s.initial, 1.0, 1e-12);  // 2 on half of the unit square
+  TempDir bad;
+  const auto msg = failure_of<ConfigError>(
+      bad, replace(replace(replace(small_swirl_case(), "profile = \"cosine_bell\"", "expression = \"sin(q)\""),
+                           "center = [0.5, 0.75]\n", ""),
+                   "radius = 0.15\n", ""));
+  EXPECT_THAT(msg, HasSubstr("seed.concentration.expression: 'sin(q)' is not a valid expression"));
+}
+
+TEST(RunCase, SampledFieldFollowsTheAnalyticOne) {
+  TempDir dir;
+  const auto analytic = run_text(dir, replace(small_swirl_case(), "method = \"rsf\"", "method = \"relax\""), "a");
+  const auto sampled = run_text(
+      dir, replace(replace(small_swirl_case(), "method = \"rsf\"", "method = \"relax\""), "period = 1.5",
+                   "period = 1.5\nsample_shape = [65, 65]\ninterpolation = \"cubic\""),
+      "b");
+  // Divergence-free analytic flow: relax changes nothing; the sampled one is slightly divergent.
+  EXPECT_LE(std::abs(analytic.relax), 1e-9 * analytic.initial);
+  EXPECT_GT(std::abs(sampled.relax), std::abs(analytic.relax));
+  EXPECT_LE(std::abs(sampled.relax), 1e-3 * sampled.initial);
+}
