@@ -23,10 +23,10 @@ from vtkmodules.util.numpy_support import vtk_to_numpy  # noqa: E402
 from vtkmodules.vtkIOXML import vtkXMLImageDataReader  # noqa: E402
 
 
-def last_field(output: pathlib.Path):
+def fields(output: pathlib.Path):
+    """(time, path) of every field output, in time order."""
     entries = ET.parse(output / "field.pvd").getroot().find("Collection")
-    last = max(entries, key=lambda e: float(e.get("timestep")))
-    return float(last.get("timestep")), output / last.get("file")
+    return sorted((float(e.get("timestep")), output / e.get("file")) for e in entries)
 
 
 def read_vti(path: pathlib.Path):
@@ -67,8 +67,12 @@ def main():
     conc = case["seed"]["concentration"]
     if "profile" not in conc:
         raise SystemExit(f"{args.case}: the exact solution needs a named profile in [seed.concentration]")
-    t, path = last_field(args.output)
+    series = fields(args.output)
+    t, path = series[-1]
     x, y, c = read_vti(path)
+    # The most deformed state of a time-reversing flow: the output nearest half the end time.
+    t_mid, mid_path = min(series, key=lambda e: abs(e[0] - 0.5 * t))
+    c_mid = read_vti(mid_path)[2]
     X, Y = np.meshgrid(x, y)
     exact = profile(conc, X, Y)
     err = c - exact
@@ -77,20 +81,21 @@ def main():
     linf = np.abs(err).max() / np.abs(exact).max()
     method = case.get("reconstruction", {}).get("method", "plain")
 
-    fig, axes = plt.subplots(1, 3, figsize=(13, 4.2), constrained_layout=True)
+    fig, axes = plt.subplots(1, 4, figsize=(17, 4.2), constrained_layout=True)
     extent = (x[0], x[-1], y[0], y[-1])
     vmax = max(c.max(), exact.max())
-    for ax, data, title in ((axes[0], c, f"partrans ({method}), t = {t:g}"), (axes[1], exact, "exact")):
+    for ax, data, title in ((axes[0], c_mid, f"partrans ({method}), t = {t_mid:g}"),
+                            (axes[1], c, f"partrans ({method}), t = {t:g}"), (axes[2], exact, f"exact, t = {t:g}")):
         im = ax.imshow(data, origin="lower", extent=extent, vmin=0, vmax=vmax, cmap="viridis")
         ax.set_title(title)
         ax.set_xlabel("x")
         ax.set_ylabel("y")
-    fig.colorbar(im, ax=axes[:2], shrink=0.85, label="concentration")
+    fig.colorbar(im, ax=axes[:3], shrink=0.85, label="concentration")
     lim = np.abs(err).max() or 1.0
-    im = axes[2].imshow(err, origin="lower", extent=extent, vmin=-lim, vmax=lim, cmap="RdBu_r")
-    axes[2].set_title(f"difference: L1 {l1:.3g}, L2 {l2:.3g}, Linf {linf:.3g}")
-    axes[2].set_xlabel("x")
-    fig.colorbar(im, ax=axes[2], shrink=0.85)
+    im = axes[3].imshow(err, origin="lower", extent=extent, vmin=-lim, vmax=lim, cmap="RdBu_r")
+    axes[3].set_title(f"partrans - exact\nrelative L1 {l1:.2g}, L2 {l2:.2g}, Linf {linf:.2g}")
+    axes[3].set_xlabel("x")
+    fig.colorbar(im, ax=axes[3], shrink=0.85)
     fig.savefig(args.png, dpi=110)
     print(f"plot: t = {t:g}, relative errors L1 {l1:.4g}, L2 {l2:.4g}, Linf {linf:.4g}; picture {args.png}")
 
