@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <string_view>
 #include <system_error>
 
 #include <fmt/format.h>
@@ -66,6 +67,25 @@ void require_readable(const std::string& path) {
   }
 }
 
+/// Whether the file ends with the closing tag of the VTKFile element (trailing white space
+/// allowed), as every file VTK writes does. VTK 9.1 does not notice all truncations by
+/// itself: a RectilinearGrid cut inside its coordinate arrays reads back with uninitialised
+/// coordinates and no error.
+bool ends_with_closing_tag(const std::string& path) {
+  static constexpr std::string_view tag = "</VTKFile>";
+  std::ifstream in(path, std::ios::binary | std::ios::ate);
+  const std::streamoff size = in.tellg();
+  const std::streamoff tail = std::min<std::streamoff>(size, 256);
+  if (!in || tail <= 0) return false;
+  std::string end(static_cast<std::size_t>(tail), '\0');
+  in.seekg(size - tail);
+  in.read(end.data(), tail);
+  if (!in) return false;
+  const auto last = end.find_last_not_of(" \t\r\n");
+  return last != std::string::npos && last + 1 >= tag.size() &&
+         std::string_view(end).substr(last + 1 - tag.size(), tag.size()) == tag;
+}
+
 Format format_of(const std::string& path) {
   std::string ext = fs::path(path).extension().string();
   std::transform(ext.begin(), ext.end(), ext.begin(),
@@ -102,10 +122,13 @@ public:
     throw IoError(fmt::format("{}: not a valid VTK {} file ({})", path_, format_name(format_), detail));
   }
 
-  /// Reads the XML header: extent and array names, no data.
+  /// Reads the XML header (extent and array names, no data) and checks that the file is
+  /// complete (ends_with_closing_tag; after VTK's parse, whose messages are more precise
+  /// when it does notice the truncation itself).
   void read_information() {
     const int ok = reader_->GetExecutive()->UpdateInformation();
     check(ok, "could not read the file header");
+    if (!ends_with_closing_tag(path_)) invalid("it does not end with </VTKFile>; truncated?");
   }
 
   /// The whole extent (i0 i1 j0 j1 k0 k1) after read_information().
@@ -258,6 +281,7 @@ int vtk_grid_dimension(const std::string& path) {
 
 std::vector<std::pair<std::string, int>> vtk_point_arrays(const std::string& path) {
   VtkGridFile file(path);
+  file.read_information();
   return arrays_of(file.read()->GetPointData());
 }
 

@@ -129,11 +129,11 @@ std::string two_array_file(const TempFolder& dir, const std::string& name = "two
 // --- round trips through write_grid ------------------------------------------------------
 
 template <class Dim>
-class RoundTrip : public ::testing::Test {};
+class VtkRoundTrip : public ::testing::Test {};
 using Dims = ::testing::Types<std::integral_constant<int, 2>, std::integral_constant<int, 3>>;
-TYPED_TEST_SUITE(RoundTrip, Dims);
+TYPED_TEST_SUITE(VtkRoundTrip, Dims);
 
-TYPED_TEST(RoundTrip, ValuesAndCoordinatesSurviveBothFormatsAndComponentCounts) {
+TYPED_TEST(VtkRoundTrip, ValuesAndCoordinatesSurviveBothFormatsAndComponentCounts) {
   constexpr int D = TypeParam::value;
   TempFolder dir;
   for (const bool uniform : {true, false}) {
@@ -157,7 +157,7 @@ TYPED_TEST(RoundTrip, ValuesAndCoordinatesSurviveBothFormatsAndComponentCounts) 
   }
 }
 
-TEST(RoundTrip, ExactlyRepresentableUniformGridIsIdentical) {
+TEST(VtkRoundTrip, ExactlyRepresentableUniformGridIsIdentical) {
   TempFolder dir;
   const auto grid = Grid<3>::uniform({{-1, 0, 2}, {1, 0.5, 4}}, {9, 3, 5});
   const auto v = values(grid.node_count() * 3, 0.5);
@@ -168,7 +168,7 @@ TEST(RoundTrip, ExactlyRepresentableUniformGridIsIdentical) {
   EXPECT_EQ(back.values, v);
 }
 
-TEST(RoundTrip, TwoDimensionalVectorIsReadBackFromItsThreeComponents) {
+TEST(VtkRoundTrip, TwoDimensionalVectorIsReadBackFromItsThreeComponents) {
   TempFolder dir;
   const auto grid = uniform_grid<2>();
   const auto v = values(grid.node_count() * 2, 3);
@@ -363,6 +363,21 @@ TEST(ReadVtkGridErrors, TruncatedFilesAreInvalidNotCrashesAndPrintNothing) {
     }
   }
   EXPECT_EQ(vtkObject::GetGlobalWarningDisplay(), 1) << "the warning display is restored";
+}
+
+// VTK 9.1 itself reads a RectilinearGrid cut inside its (last) coordinate array without an
+// error, leaving the missing coordinates uninitialised; the reader must still refuse it.
+TEST(ReadVtkGridErrors, RectilinearGridCutInsideItsCoordinates) {
+  TempFolder dir;
+  const auto grid = rectilinear_grid<3>();
+  const auto v = values(grid.node_count(), 1);
+  const std::string path = dir.file("coords.vtr");
+  write_grid<3>(path, grid, {{"s", &v, 1}});
+  fs::resize_file(path, fs::file_size(path) - 40);  // "</AppendedData></VTKFile>" and some data
+  EXPECT_THAT([&] { read_vtk_grid<3>(path, "s", 1); },
+              ThrowsMessage<IoError>(StartsWith(path + ": not a valid VTK RectilinearGrid file (")));
+  EXPECT_THAT([&] { vtk_grid_dimension(path); },
+              ThrowsMessage<IoError>(StartsWith(path + ": not a valid VTK RectilinearGrid file (")));
 }
 
 TEST(ReadVtkGridErrors, HalfAFileIsAnIoErrorNamingTheFile) {

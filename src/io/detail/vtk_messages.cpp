@@ -1,7 +1,5 @@
 #include "detail/vtk_messages.hpp"
 
-#include <mutex>
-
 #include <vtkAlgorithm.h>
 #include <vtkCommand.h>
 #include <vtkExecutive.h>
@@ -11,10 +9,6 @@
 namespace partrans::io::detail {
 
 namespace {
-
-std::mutex display_mutex;
-int display_users = 0;
-int display_saved = 1;
 
 /// "ERROR: In /path/vtkX.cxx, line 342\nvtkXMLImageDataReader (0x55d0): Error reading ...\n"
 /// -> "vtkXMLImageDataReader: Error reading ...".
@@ -38,19 +32,12 @@ std::string clean(const char* raw) {
 VtkMessages::VtkMessages() {
   callback_->SetCallback(&VtkMessages::on_event);
   callback_->SetClientData(this);
-  const std::lock_guard lock(display_mutex);
-  if (display_users++ == 0) {
-    display_saved = vtkObject::GetGlobalWarningDisplay();
-    vtkObject::GlobalWarningDisplayOff();
-  }
 }
 
 VtkMessages::~VtkMessages() {
   for (auto& [object, tag] : observed_)
     if (object) object->RemoveObserver(tag);
   callback_->SetClientData(nullptr);
-  const std::lock_guard lock(display_mutex);
-  if (--display_users == 0) vtkObject::SetGlobalWarningDisplay(display_saved);
 }
 
 void VtkMessages::watch(vtkObject* object) {

@@ -17,11 +17,13 @@ class vtkXMLReader;
 
 namespace partrans::io::detail {
 
-/// Collects the error and warning events of the objects it watches, for the lifetime of the
-/// VtkMessages. While any VtkMessages exists VTK's global warning display is off, so that
-/// messages of objects not watched (inner helpers of a reader) are not printed either; the
-/// previous setting is restored when the last one goes. Use one per read or write, on one
-/// thread.
+/// Collects the error events of the objects it watches, for the lifetime of the VtkMessages.
+/// An object with an ErrorEvent observer hands its messages to the observer instead of the
+/// output window and vtkLogger, so watched objects print nothing; VTK's global warning
+/// display must stay on (vtkErrorMacro drops the message, observers included, when it is
+/// off). Warnings of watched objects are dropped. One VtkMessages per read or write, used on
+/// one thread. It may go before or after the objects it watches: at its destruction it removes
+/// its observers from those still alive.
 class VtkMessages {
 public:
   VtkMessages();
