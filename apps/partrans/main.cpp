@@ -1,6 +1,7 @@
 // The partrans command line.
 //   partrans run CASE.toml [--output DIR] [--threads N]
 // Exit status: 0 on success, 2 on bad input (case file, data files, options), 1 otherwise.
+#include <csignal>
 #include <cstdio>
 #include <exception>
 
@@ -10,6 +11,22 @@
 #include "partrans/app/case_config.hpp"
 #include "partrans/app/run_case.hpp"
 #include "partrans/core/error.hpp"
+
+namespace {
+
+volatile std::sig_atomic_t interrupted = 0;
+extern "C" void on_signal(int) { interrupted = 1; }
+
+/// Bad input is reported on one line: messages quoted from libraries may hold line breaks.
+int report(const char* kind, const std::exception& e, int status) {
+  std::string text = e.what();
+  for (char& ch : text)
+    if (ch == '\n' || ch == '\r') ch = ' ';
+  fmt::print(stderr, "partrans: {}: {}\n", kind, text);
+  return status;
+}
+
+}  // namespace
 
 #ifndef PARTRANS_VERSION
 #define PARTRANS_VERSION "unknown"
@@ -38,20 +55,22 @@ int main(int argc, char** argv) {
   try {
     if (run->parsed()) {
       const auto config = partrans::app::read_case_file(case_file);
-      partrans::app::run_case(config, {output, threads, false});
+      std::signal(SIGINT, on_signal);
+      std::signal(SIGTERM, on_signal);
+      partrans::app::run_case(config, {output, threads, false, &interrupted});
     }
     return 0;
+  } catch (const partrans::app::Interrupted& i) {
+    fmt::print(stderr, "\npartrans: interrupted after step {} (t = {}); the files written so far are complete\n",
+               i.step, i.time);
+    return 130;
   } catch (const partrans::ConfigError& e) {
-    fmt::print(stderr, "partrans: error: {}\n", e.what());
-    return 2;
+    return report("error", e, 2);
   } catch (const partrans::InputError& e) {
-    fmt::print(stderr, "partrans: error: {}\n", e.what());
-    return 2;
+    return report("error", e, 2);
   } catch (const partrans::IoError& e) {
-    fmt::print(stderr, "partrans: error: {}\n", e.what());
-    return 2;
+    return report("error", e, 2);
   } catch (const std::exception& e) {
-    fmt::print(stderr, "partrans: internal error: {}\n", e.what());
-    return 1;
+    return report("internal error", e, 1);
   }
 }

@@ -340,6 +340,10 @@ RunSummary run(const CaseConfig& c, const RunOptions& options) {
       note("ledger.csv");
     }
     progress.update(s, t1, transport.particles().size());
+    if (options.interrupted && *options.interrupted) {
+      io::write_text_atomically((out_dir / "ledger.csv").string(), ledger_csv);
+      throw Interrupted{s, t1};
+    }
   }
 
   const MassLedger& l = transport.ledger();

@@ -6,6 +6,7 @@
 
 #include <cmath>
 #include <limits>
+#include <numbers>
 #include <random>
 
 #include "partrans/core/analytic_flows.hpp"
@@ -129,13 +130,9 @@ TEST(GridVelocityField, RejectsBadSnapshotsWithMessages) {
 // interpolated velocity agree with it).
 template <int D>
 void check_divergence_is_trace(const VelocityField<D>& analytic, const Box<D>& box, std::mt19937& rng) {
-  for (int layout = 0; layout < 2; ++layout) {
-    const Grid<D> g = layout == 0 ? Grid<D>::uniform(box, [] {
-      std::array<std::size_t, D> s;
-      s.fill(9);
-      return s;
-    }())
-                                  : rectilinear<D>(box, 9, rng);
+  std::array<std::size_t, D> shape;
+  shape.fill(9);
+  for (const Grid<D>& g : {Grid<D>::uniform(box, shape), rectilinear<D>(box, 9, rng)}) {
     for (auto order : {Interpolation::linear, Interpolation::cubic}) {
       const GridVelocityField<D> f(g, sample_on_grid<D>(analytic, g, {0.0, 0.5}), order);
       constexpr std::size_t n = 200;
@@ -198,11 +195,6 @@ TEST(GridVelocityField, ReproducesLinearFieldAndItsDivergence) {
   std::mt19937 rng(4);
   const Box<3> box{{-1, 0, 0}, {1, 2, 1}};
   const LinearExpansion<3> le(box, {0.1, 0.9, 0.4}, 0.35);
-  for (auto order : {Interpolation::linear, Interpolation::cubic}) {
-    const GridVelocityField<3> f(rectilinear<3>(box, 6, rng), sample_on_grid<3>(le, rectilinear<3>(box, 6, rng), {0}),
-                                 order);
-    (void)f;
-  }
   const Grid<3> g = rectilinear<3>(box, 6, rng);
   for (auto order : {Interpolation::linear, Interpolation::cubic}) {
     const GridVelocityField<3> f(g, sample_on_grid<3>(le, g, {0}), order);
@@ -226,8 +218,8 @@ TEST(GridVelocityField, PeriodicAxesWrapQueries) {
   Snapshot s{0, std::vector<double>(g.node_count() * 2)};
   for (std::size_t k = 0; k < g.node_count(); ++k) {
     const Vec<2> x = g.node(k);
-    s.values[2 * k] = std::sin(2 * M_PI * x[0]) + x[1];
-    s.values[2 * k + 1] = std::cos(2 * M_PI * x[0]);
+    s.values[2 * k] = std::sin(2 * std::numbers::pi * x[0]) + x[1];
+    s.values[2 * k + 1] = std::cos(2 * std::numbers::pi * x[0]);
   }
   const GridVelocityField<2> f(g, {s}, Interpolation::cubic, {true, false});
   EXPECT_EQ(f.periodic(), (std::array<bool, 2>{true, false}));

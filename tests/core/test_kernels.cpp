@@ -93,7 +93,7 @@ TYPED_TEST(RadialKernel, IntegratesToOneByRadialQuadrature) {
   for (double eps : {0.7, 1.0, 2.5}) EXPECT_NEAR((radial_moment<K, D>(0, eps)), 1.0, 1e-12) << "eps " << eps;
 }
 
-TYPED_TEST(RadialKernel, TensorGridMomentsZeroOneFiniteSecond) {
+TYPED_TEST(RadialKernel, TensorGridIntegralOneFirstMomentZeroSecondPositive) {
   using K = typename TypeParam::Kernel;
   constexpr int D = TypeParam::D;
   const double eps = 0.7;

@@ -1,5 +1,6 @@
 #pragma once
 // Running a case: from a checked CaseConfig to the files in the output folder.
+#include <csignal>
 #include <string>
 #include <vector>
 
@@ -11,6 +12,15 @@ struct RunOptions {
   std::string output;      ///< output folder; empty: the case's output.directory
   int threads = 0;         ///< OpenMP threads; 0: OpenMP's default
   bool quiet = false;      ///< no progress and no ledger print (tests)
+  /// When set (by a signal handler) the run stops after the current step, keeping the files
+  /// already written; run_case then throws Interrupted.
+  const volatile std::sig_atomic_t* interrupted = nullptr;
+};
+
+/// Thrown when a run was stopped through RunOptions::interrupted.
+struct Interrupted {
+  std::size_t step;
+  double time;
 };
 
 struct RunSummary {

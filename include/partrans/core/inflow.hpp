@@ -96,8 +96,10 @@ public:
     }
     for (std::size_t j = 0; j < points_.size(); ++j) {
       auto& pt = points_[j];
-      // A column pushed back out (u.n < 0) empties; nothing re-enters until it refills.
-      pt.column = std::max(0.0, pt.column + advance_[j]);
+      // A column pushed back out (u.n < 0) empties; nothing re-enters until it refills. The
+      // floor is min(column, 0), not 0: right after an emission the column is legitimately
+      // negative (down to -h/2), and clamping that to 0 would create mass.
+      pt.column = std::max(std::min(pt.column, 0.0), pt.column + advance_[j]);
       while (pt.column >= (double(pt.emitted) + 0.5) * pt.spacing) {
         const double depth = pt.column - (double(pt.emitted) + 0.5) * pt.spacing;
         Vec<D> x = pt.x;

@@ -1,0 +1,264 @@
+// Reconstruction from particles (reconstruction.hpp): rsf is exact on constants for any
+// particle cloud, plain is a partition of unity on a lattice and conserves mass, current
+// volumes enter rsf+relax, the floor, periodic images, and results that do not depend on the
+// thread count.
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+#include <omp.h>
+
+#include <cmath>
+#include <random>
+
+#include "partrans/core/mass_ledger.hpp"
+#include "partrans/core/profiles.hpp"
+#include "partrans/core/reconstruction.hpp"
+#include "partrans/core/seeding.hpp"
+
+using namespace partrans;
+
+namespace {
+
+constexpr KernelType all_kernels[] = {KernelType::m4, KernelType::wendland_c2, KernelType::wendland_c4,
+                                      KernelType::gaussian, KernelType::m4prime};
+
+/// Jittered lattice of spacing h over `box` (positions moved up to 0.3 h per axis), volumes
+/// random in [0.5, 1.5] h^D, concentration c.
+template <int D>
+ParticleStore<D> irregular_cloud(const Box<D>& box, double h, double c, std::mt19937& rng) {
+  std::uniform_real_distribution<double> jitter(-0.3, 0.3), vol(0.5, 1.5);
+  ParticleStore<D> ps;
+  seed_lattice<D>(ps, box, h, [&](const Vec<D>&) { return c; });
+  ParticleStore<D> out;
+  for (std::size_t p = 0; p < ps.size(); ++p) {
+    Vec<D> x = ps.point(p);
+    for (auto& v : x) v += h * jitter(rng);
+    out.add(x, std::pow(h, D) * vol(rng), c);
+  }
+  return out;
+}
+
+template <int D>
+ReconstructionOptions options(Method m, KernelType k, double eps) {
+  ReconstructionOptions o;
+  o.method = m;
+  o.kernel = k;
+  o.epsilon = eps;
+  return o;
+}
+
+}  // namespace
+
+TEST(Reconstruction, RsfIsExactOnConstantsForIrregularCloud2D) {
+  std::mt19937 rng(31);
+  const double h = 0.05;
+  for (double c : {1.0, 0.37}) {
+    const auto ps = irregular_cloud<2>({{0, 0}, {1, 1}}, h, c, rng);
+    const Grid<2> g = Grid<2>::uniform({{0.25, 0.25}, {0.75, 0.75}}, {21, 21});  // covered targets
+    for (KernelType k : all_kernels) {
+      const auto r = reconstruct<2>(ps, GridTargets<2>{g}, options<2>(Method::rsf, k, 1.5 * h));
+      for (std::size_t i = 0; i < g.node_count(); ++i) ASSERT_NEAR(r.concentration[i], c, 1e-12 * c);
+      // And plain is not exact there: the cloud is irregular, which is what rsf repairs.
+      const auto plain = reconstruct<2>(ps, GridTargets<2>{g}, options<2>(Method::plain, k, 1.5 * h));
+      double worst = 0;
+      for (double v : plain.concentration) worst = std::max(worst, std::abs(v - c));
+      EXPECT_GT(worst, 0.01 * c);
+    }
+  }
+}
+
+TEST(Reconstruction, RsfIsExactOnConstantsForIrregularCloud3D) {
+  std::mt19937 rng(32);
+  const double h = 0.1;
+  const auto ps = irregular_cloud<3>({{0, 0, 0}, {1, 1, 1}}, h, 1.0, rng);
+  std::vector<Vec<3>> probes;
+  std::uniform_real_distribution<double> u(0.3, 0.7);
+  for (int k = 0; k < 200; ++k) probes.push_back({u(rng), u(rng), u(rng)});
+  for (KernelType k : all_kernels) {
+    const auto r = reconstruct<3>(ps, PointTargets<3>{probes}, options<3>(Method::rsf, k, 1.5 * h));
+    for (double v : r.concentration) ASSERT_NEAR(v, 1.0, 1e-12);
+  }
+}
+
+// A regular lattice of c = 1 reconstructs to about 1 away from its edges: the lattice sum of
+// the kernel approximates its integral. Measured worst interior deviation at eps = 1.5 h in
+// 2D: M4 3.8e-3, Wendland C2 5.0e-3, C4 2.9e-3, Gaussian 7.5e-5; M4' at eps = h is 1 to
+// round-off (a partition of unity on its own lattice).
+TEST(Reconstruction, PlainOnLatticeIsAboutOneInTheInterior) {
+  const double h = 0.05;
+  ParticleStore<2> ps;
+  seed_lattice<2>(ps, {{0, 0}, {1, 1}}, h, [](const Vec<2>&) { return 1.0; });
+  std::mt19937 rng(33);
+  std::uniform_real_distribution<double> u(0.25, 0.75);
+  std::vector<Vec<2>> probes;
+  for (int k = 0; k < 500; ++k) probes.push_back({u(rng), u(rng)});
+  struct Expect {
+    KernelType kernel;
+    double eps, tol;
+  };
+  for (const Expect e : {Expect{KernelType::m4, 1.5 * h, 5e-3}, Expect{KernelType::wendland_c2, 1.5 * h, 7e-3},
+                         Expect{KernelType::wendland_c4, 1.5 * h, 4e-3},
+                         Expect{KernelType::gaussian, 1.5 * h, 1.5e-4}, Expect{KernelType::m4prime, h, 1e-13}}) {
+    const auto r = reconstruct<2>(ps, PointTargets<2>{probes}, options<2>(Method::plain, e.kernel, e.eps));
+    for (std::size_t i = 0; i < probes.size(); ++i) {
+      ASSERT_NEAR(r.concentration[i], 1.0, e.tol) << "kernel " << int(e.kernel);
+      ASSERT_NEAR(r.density[i], 1.0, e.tol);
+    }
+  }
+  // At the lattice's edge half the support is empty: about half.
+  const auto edge = reconstruct<2>(ps, PointTargets<2>{{{0.0, 0.5}}}, options<2>(Method::plain, KernelType::m4, 1.5 * h));
+  EXPECT_NEAR(edge.concentration[0], 0.5, 0.02);
+}
+
+TEST(Reconstruction, PlainConservesMass) {
+  // The integral of sum Gamma_p zeta(x - x_p) is sum Gamma_p; checked by the midpoint rule on
+  // a grid finer than eps that covers every support (measured quadrature error 4e-11 at most).
+  std::mt19937 rng(34);
+  const double h = 0.05, eps = 1.5 * h;
+  auto ps = irregular_cloud<2>({{0.2, 0.2}, {0.8, 0.8}}, h, 1.0, rng);
+  Profile<2> hill{ProfileShape::gaussian, {0.5, 0.5}, 0.1, 2.0};
+  for (std::size_t p = 0; p < ps.size(); ++p) ps.weight[p] = hill(ps.point(p)) * ps.nominal_volume[p];
+  const std::size_t n = 400;
+  const double step = 1.0 / double(n);
+  std::vector<Vec<2>> cells;
+  for (std::size_t j = 0; j < n; ++j)
+    for (std::size_t i = 0; i < n; ++i) cells.push_back({(double(i) + 0.5) * step, (double(j) + 0.5) * step});
+  const double mass = compensated_total(ps.weight);
+  for (KernelType k : {KernelType::m4, KernelType::wendland_c4, KernelType::m4prime}) {
+    const auto r = reconstruct<2>(ps, PointTargets<2>{cells}, options<2>(Method::plain, k, eps));
+    EXPECT_NEAR(compensated_total(r.concentration) * step * step / mass, 1.0, 1e-9);
+  }
+}
+
+TEST(Reconstruction, RsfRelaxUsesCurrentVolumes) {
+  // Particles that have doubled in volume with weights relaxed to c V: rsf+relax gives c;
+  // rsf (nominal volumes in the denominator) gives 2c.
+  const double h = 0.05, c = 0.8;
+  ParticleStore<2> ps;
+  seed_lattice<2>(ps, {{0, 0}, {1, 1}}, h, [&](const Vec<2>&) { return c; });
+  for (std::size_t p = 0; p < ps.size(); ++p) {
+    ps.log_volume[p] += std::log(2.0);
+    ps.weight[p] = c * ps.volume(p);
+  }
+  const std::vector<Vec<2>> probe{{0.5, 0.5}, {0.3, 0.61}};
+  const auto rr = reconstruct<2>(ps, PointTargets<2>{probe}, options<2>(Method::rsf_relax, KernelType::m4, 1.5 * h));
+  const auto rs = reconstruct<2>(ps, PointTargets<2>{probe}, options<2>(Method::rsf, KernelType::m4, 1.5 * h));
+  const auto rx = reconstruct<2>(ps, PointTargets<2>{probe}, options<2>(Method::relax, KernelType::m4, 1.5 * h));
+  for (std::size_t i = 0; i < probe.size(); ++i) {
+    EXPECT_NEAR(rr.concentration[i], c, 1e-12);
+    EXPECT_NEAR(rs.concentration[i], 2 * c, 1e-12);
+    EXPECT_NEAR(rx.density[i], 2 * rs.density[i], 1e-12);  // relax: density of current volumes
+    EXPECT_EQ(rx.concentration[i], reconstruct<2>(ps, PointTargets<2>{probe},
+                                                  options<2>(Method::plain, KernelType::m4, 1.5 * h))
+                                       .concentration[i]);
+  }
+}
+
+TEST(Reconstruction, RsfFloorZeroesUncoveredTargets) {
+  const double h = 0.05;
+  ParticleStore<2> ps;
+  seed_lattice<2>(ps, {{0, 0}, {0.5, 1}}, h, [](const Vec<2>&) { return 3.0; });
+  const std::vector<Vec<2>> probe{{0.9, 0.5}, {0.5 + 2.4 * h, 0.5}, {0.25, 0.5}};
+  auto o = options<2>(Method::rsf, KernelType::m4, 1.5 * h);
+  const auto r = reconstruct<2>(ps, PointTargets<2>{probe}, o);
+  EXPECT_EQ(r.density[0], 0.0);
+  EXPECT_EQ(r.concentration[0], 0.0);  // no particle: 0, not 0 / 0
+  EXPECT_GT(r.density[1], 0.0);        // a sliver of support: below the floor
+  EXPECT_LT(r.density[1], o.rsf_floor);
+  EXPECT_EQ(r.concentration[1], 0.0);
+  EXPECT_NEAR(r.concentration[2], 3.0, 1e-12);
+  o.rsf_floor = 0;
+  EXPECT_NEAR(reconstruct<2>(ps, PointTargets<2>{probe}, o).concentration[1], 3.0, 1e-12);
+}
+
+TEST(Reconstruction, PeriodicImagesAcrossTheBoundary) {
+  // Periodic in x on [0,1]: a hill straddling x = 0 reconstructs as the same hill with
+  // explicit copies of the particles a period to either side, and a uniform lattice gives 1
+  // on the periodic faces instead of one half.
+  const double h = 0.04;
+  const Box<2> box{{0, 0}, {1, 1}};
+  Profile<2> hill{ProfileShape::gaussian, {0.02, 0.5}, 0.08, 1.0};
+  auto periodic_hill = [&](const Vec<2>& x) {
+    return hill(x) + hill({x[0] - 1, x[1]}) + hill({x[0] + 1, x[1]});
+  };
+  ParticleStore<2> ps, ghosts;
+  seed_lattice<2>(ps, box, h, periodic_hill);
+  for (double shift : {-1.0, 0.0, 1.0})
+    for (std::size_t p = 0; p < ps.size(); ++p)
+      ghosts.add({ps.position[0][p] + shift, ps.position[1][p]}, ps.nominal_volume[p], ps.concentration[p]);
+  const Grid<2> g = Grid<2>::uniform(box, {26, 26});
+  for (Method m : {Method::plain, Method::rsf}) {
+    auto o = options<2>(m, KernelType::m4, 1.5 * h);
+    const auto ref = reconstruct<2>(ghosts, GridTargets<2>{g}, o);
+    o.periodic = {true, false, false};
+    o.period = {1, 0, 0};
+    const auto per = reconstruct<2>(ps, GridTargets<2>{g}, o);
+    for (std::size_t i = 0; i < g.node_count(); ++i) {
+      ASSERT_NEAR(per.concentration[i], ref.concentration[i], 1e-14);
+      ASSERT_NEAR(per.density[i], ref.density[i], 1e-14);
+    }
+    // The hill's peak reconstructs on both faces alike.
+    const std::size_t left = g.linear_index({0, 12}), right = g.linear_index({25, 12});
+    EXPECT_NEAR(per.concentration[left], per.concentration[right], 1e-14);
+    EXPECT_GT(per.concentration[left], 0.5);
+  }
+  ParticleStore<2> flat;
+  seed_lattice<2>(flat, box, h, [](const Vec<2>&) { return 1.0; });
+  auto o = options<2>(Method::plain, KernelType::m4, 1.5 * h);
+  o.periodic = {true, false, false};
+  o.period = {1, 0, 0};
+  const auto r = reconstruct<2>(flat, PointTargets<2>{{{0.0, 0.5}, {1.0, 0.5}}}, o);
+  EXPECT_NEAR(r.concentration[0], 1.0, 5e-3);  // as in the interior
+  EXPECT_NEAR(r.concentration[1], 1.0, 5e-3);
+}
+
+TEST(Reconstruction, SameBitsAtOneAndTwoThreads) {
+  std::mt19937 rng(35);
+  auto ps = irregular_cloud<3>({{0, 0, 0}, {1, 1, 1}}, 0.05, 1.0, rng);
+  Profile<3> hill{ProfileShape::cosine_bell, {0.4, 0.5, 0.5}, 0.3, 1.0};
+  std::uniform_real_distribution<double> grow(-0.2, 0.2);
+  for (std::size_t p = 0; p < ps.size(); ++p) {
+    ps.concentration[p] = hill(ps.point(p));
+    ps.log_volume[p] += grow(rng);
+    ps.weight[p] = ps.concentration[p] * ps.nominal_volume[p];
+  }
+  const Grid<3> g = Grid<3>::uniform({{0, 0, 0}, {1, 1, 1}}, {21, 21, 21});
+  const int saved = omp_get_max_threads();
+  for (Method m : {Method::plain, Method::rsf, Method::relax, Method::rsf_relax}) {
+    auto o = options<3>(m, KernelType::wendland_c2, 0.075);
+    o.periodic = {false, true, false};
+    o.period = {0, 1, 0};
+    omp_set_num_threads(1);
+    const auto one = reconstruct<3>(ps, GridTargets<3>{g}, o);
+    omp_set_num_threads(2);
+    const auto two = reconstruct<3>(ps, GridTargets<3>{g}, o);
+    for (std::size_t i = 0; i < g.node_count(); ++i) {
+      ASSERT_EQ(one.concentration[i], two.concentration[i]) << "node " << i;
+      ASSERT_EQ(one.density[i], two.density[i]) << "node " << i;
+    }
+  }
+  omp_set_num_threads(saved);
+}
+
+TEST(Reconstruction, GridAndPointTargetsAgree) {
+  std::mt19937 rng(36);
+  const auto ps = irregular_cloud<2>({{0, 0}, {1, 1}}, 0.05, 2.0, rng);
+  const Grid<2> g({Axis::from_nodes({0, 0.1, 0.35, 0.4, 0.9}), Axis::uniform(0, 1, 7)});
+  std::vector<Vec<2>> pts;
+  for (std::size_t i = 0; i < g.node_count(); ++i) pts.push_back(g.node(i));
+  const auto o = options<2>(Method::rsf, KernelType::gaussian, 0.06);
+  const auto a = reconstruct<2>(ps, GridTargets<2>{g}, o), b = reconstruct<2>(ps, PointTargets<2>{pts}, o);
+  EXPECT_EQ(a.concentration, b.concentration);
+  EXPECT_EQ(a.density, b.density);
+}
+
+TEST(Reconstruction, RejectsNonPositiveEpsilon) {
+  ParticleStore<1> ps;
+  ps.add({0.5}, 0.1, 1);
+  const std::vector<Vec<1>> probe{{0.5}};
+  try {
+    reconstruct<1>(ps, PointTargets<1>{probe}, options<1>(Method::plain, KernelType::m4, 0));
+    FAIL() << "expected ConfigError";
+  } catch (const ConfigError& e) {
+    EXPECT_THAT(e.what(), ::testing::HasSubstr("reconstruct: epsilon must be positive"));
+  }
+}
