@@ -167,6 +167,21 @@ TEST(Inflow, DiscPatchAreaIsExact) {
   EXPECT_NEAR(in2.patch_area(0), 0.2, 1e-14);
 }
 
+TEST(Inflow, DiscAreaStaysExactBesideAnEarlierPatchThatDoesNotOverlapIt) {
+  // Two jets on the same face, apart: the second disc keeps its exact area.
+  const Box<3> box{{0, 0, 0}, {1, 1, 1}};
+  InflowPatch<3> first = face_patch<3>(0, false, 1, 0.02);
+  first.shape = PatchShape::disc;
+  first.center = {0, 0.25, 0.5};
+  first.radius = 0.1;
+  InflowPatch<3> second = first;
+  second.center = {0, 0.75, 0.5};
+  second.radius = 0.13;
+  const Inflow<3> in({first, second}, box);
+  EXPECT_NEAR(in.patch_area(0), std::numbers::pi * 0.1 * 0.1, 1e-14);
+  EXPECT_NEAR(in.patch_area(1), std::numbers::pi * 0.13 * 0.13, 1e-14);
+}
+
 TEST(Inflow, EarlierPatchTakesItsPointsFromALaterFill) {
   // A jet listed first and an ambient fill of the whole face: the fill fills around the jet,
   // and the two areas add up to the face.

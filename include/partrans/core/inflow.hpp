@@ -169,6 +169,7 @@ private:
       cell_area *= h[a];
     }
     const std::size_t first = points_.size();
+    bool overlapped = false;  // some of this patch's points belong to an earlier patch
     for (std::size_t k = 0; k < total; ++k) {
       std::size_t rest = k;
       Vec<D> x{};
@@ -184,7 +185,10 @@ private:
       bool taken = false;
       for (std::size_t e = 0; e < index; ++e)
         if (all[e].axis == n_axis && all[e].upper_side == patch.upper_side && all[e].covers(x)) taken = true;
-      if (taken) continue;
+      if (taken) {
+        overlapped = true;
+        continue;
+      }
       points_.push_back({x, n_axis, patch.upper_side ? -1.0 : 1.0, cell_area, patch.spacing,
                          patch.concentration, index});
     }
@@ -192,7 +196,7 @@ private:
                      fmt::format("inflow[{}]: the patch holds no emission point at spacing {}", index, patch.spacing));
     // A disc's lattice misses its exact area by the staircase error: scale the point areas
     // so the patch area is exact, and with it the flux of a uniform inflow.
-    if (patch.shape == PatchShape::disc && !covered_by_earlier(patch, index, all)) {
+    if (patch.shape == PatchShape::disc && !overlapped) {
       const double exact = D == 2 ? 2 * patch.radius
                            : D == 3 ? std::numbers::pi * patch.radius * patch.radius : 1.0;
       double lattice = 0;
@@ -206,13 +210,6 @@ private:
     }
     divergence_.resize(points_.size());
     advance_.resize(points_.size());
-  }
-
-  static bool covered_by_earlier(const InflowPatch<D>& patch, std::size_t index,
-                                 const std::vector<InflowPatch<D>>& all) {
-    for (std::size_t e = 0; e < index; ++e)
-      if (all[e].axis == patch.axis && all[e].upper_side == patch.upper_side) return true;
-    return false;
   }
 
   std::vector<Point> points_;

@@ -100,7 +100,8 @@ struct GaussianKernel {
   }
   template <int D>
   static double value(const Vec<D>& dx, double eps) {
-    return normalisation<D>() / detail::power<D>(eps) * profile(norm(dx) / eps);
+    static const double scale = normalisation<D>();  // erf is not constexpr: compute once
+    return scale / detail::power<D>(eps) * profile(norm(dx) / eps);
   }
 };
 
