@@ -8,7 +8,7 @@ packages=(
   libvtk9-dev            # VTK readers and writers (.vti, .vtr, .vtp)
   libtomlplusplus-dev    # case files
   libcli11-dev           # command line
-  libfmt-dev libspdlog-dev
+  libfmt-dev             # formatting
   libmuparser-dev        # concentration expressions in case files
   libgtest-dev libgmock-dev libbenchmark-dev
   python3-matplotlib python3-numpy python3-vtk9   # example pictures (/usr/bin/python3)
