@@ -34,6 +34,7 @@ target_include_directories(partrans_core INTERFACE
 target_compile_features(partrans_core INTERFACE cxx_std_20)
 target_link_libraries(partrans_core INTERFACE fmt::fmt OpenMP::OpenMP_CXX)
 
+add_subdirectory(src/core)
 add_subdirectory(src/io)
 add_subdirectory(src/app)
 add_subdirectory(apps)

@@ -10,6 +10,7 @@ packages=(
   libcli11-dev           # command line
   libfmt-dev             # formatting
   libmuparser-dev        # concentration expressions in case files
+  libfftw3-dev           # cosine transforms of the velocity projection (partrans_projection)
   libgtest-dev libgmock-dev libbenchmark-dev
   python3-matplotlib python3-numpy python3-vtk9   # example pictures (/usr/bin/python3)
 )
