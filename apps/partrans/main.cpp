@@ -10,6 +10,7 @@
 
 #include "partrans/app/case_config.hpp"
 #include "partrans/app/run_case.hpp"
+#include "partrans/app/verify.hpp"
 #include "partrans/core/error.hpp"
 
 namespace {
@@ -45,6 +46,15 @@ int main(int argc, char** argv) {
   run->add_option("-o,--output", output, "Output folder (default: the case's output.directory)");
   run->add_option("-t,--threads", threads, "OpenMP threads (default: all cores)")->check(CLI::PositiveNumber);
 
+  bool quick = false;
+  std::string verify_out = "verify";
+  bool no_plots = false;
+  CLI::App* verify = app.add_subcommand("verify", "Run the accuracy benchmark against exact solutions");
+  verify->add_flag("--quick", quick, "A subset that runs in under a minute on 2 cores");
+  verify->add_option("--out", verify_out, "Output folder (default: verify)");
+  verify->add_option("-t,--threads", threads, "OpenMP threads (default: all cores)")->check(CLI::PositiveNumber);
+  verify->add_flag("--no-plots", no_plots, "Do not run the plotting script");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -59,6 +69,7 @@ int main(int argc, char** argv) {
       std::signal(SIGTERM, on_signal);
       partrans::app::run_case(config, {output, threads, false, &interrupted});
     }
+    if (verify->parsed()) partrans::app::run_verify({quick, verify_out, threads, !no_plots, false});
     return 0;
   } catch (const partrans::app::Interrupted& i) {
     fmt::print(stderr, "\npartrans: interrupted after step {} (t = {}); the files written so far are complete\n",

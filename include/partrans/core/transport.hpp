@@ -1,7 +1,7 @@
 #pragma once
 // One transport step of the tracer: trajectories and volumes, boundaries, weight relaxation,
-// inflow, and the mass ledger. The driver owns the particles and the scratch space; the
-// field is borrowed and must outlive it.
+// remeshing, inflow, and the mass ledger. The driver owns the particles and the scratch
+// space; the field is borrowed and must outlive it.
 #include <algorithm>
 #include <memory>
 #include <optional>
@@ -13,6 +13,7 @@
 #include "partrans/core/mass_ledger.hpp"
 #include "partrans/core/reconstruction.hpp"
 #include "partrans/core/relaxation.hpp"
+#include "partrans/core/remesh.hpp"
 
 namespace partrans {
 
@@ -20,6 +21,13 @@ struct TransportOptions {
   TimeScheme scheme = TimeScheme::rk4;
   Method method = Method::plain;
   double relax_factor = 1.0;  ///< f of METHOD section 3, used by relax and rsf+relax
+  /// Remesh after every `remesh_every`-th step (steps n = remesh_every, 2 remesh_every, ...
+  /// counted from 1 at the first call of `step`); 0: never.
+  std::size_t remesh_every = 0;
+  /// Target spacing of the remeshing lattice, which is make_lattice(field.domain(),
+  /// remesh_spacing, field.periodic()): the lattice seed_lattice seeds over the whole domain
+  /// at this spacing. Must be positive when remesh_every > 0.
+  double remesh_spacing = 0;
 };
 
 /// What one step did, for the step diagnostics.
@@ -28,6 +36,7 @@ struct StepReport {
   std::size_t injected = 0;
   double min_volume_ratio = 1;  ///< min of V_p / v_p over the particles
   double max_volume_ratio = 1;
+  bool remeshed = false;  ///< the particles were remeshed this step (after relaxation)
 };
 
 template <int D>
@@ -39,16 +48,27 @@ public:
         integrator_(options.scheme), inflow_(std::move(inflow)) {
     PARTRANS_REQUIRE(options.relax_factor >= 0 && options.relax_factor <= 1, ConfigError,
                      "transport: relax factor must lie in [0, 1]");
+    if (options.remesh_every > 0) {
+      PARTRANS_REQUIRE(options.remesh_spacing > 0, ConfigError,
+                       "transport: remesh_every > 0 needs a positive remesh_spacing");
+      lattice_ = make_lattice<D>(field.domain(), options.remesh_spacing, field.periodic());
+    }
     ledger_.initial = compensated_total(particles_.weight);
     ledger_.in_domain = ledger_.initial;
   }
 
-  /// Advances every particle from t to t + dt.
+  /// Advances every particle from t to t + dt: trajectories and volumes, boundaries,
+  /// relaxation, then (every remesh_every-th step) remeshing, then inflow.
   StepReport step(double t, double dt) {
     StepReport report;
+    ++steps_;
     integrator_.step(field_, particles_, t, dt);
     report.removed = apply_boundaries(particles_, field_.domain(), field_.periodic(), ledger_, keep_);
     if (uses_relax(options_.method)) ledger_.relax.add(relax_weights(particles_, options_.relax_factor));
+    if (lattice_ && steps_ % options_.remesh_every == 0) {
+      ledger_.remesh.add(remesh(particles_, *lattice_));
+      report.remeshed = true;
+    }
     if (inflow_) {
       const std::size_t before = particles_.size();
       inflow_->emit(field_, t, dt, particles_, ledger_);
@@ -73,6 +93,10 @@ public:
   const MassLedger& ledger() const { return ledger_; }
   const VelocityField<D>& field() const { return field_; }
   const TransportOptions& options() const { return options_; }
+  /// The remeshing lattice; empty when remesh_every is 0.
+  const std::optional<Lattice<D>>& remesh_lattice() const { return lattice_; }
+  /// Number of calls of `step` so far.
+  std::size_t steps() const { return steps_; }
 
 private:
   const VelocityField<D>& field_;
@@ -82,6 +106,8 @@ private:
   std::optional<Inflow<D>> inflow_;
   MassLedger ledger_;
   std::vector<char> keep_;
+  std::optional<Lattice<D>> lattice_;
+  std::size_t steps_ = 0;
 };
 
 }  // namespace partrans

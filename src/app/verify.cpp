@@ -1,0 +1,367 @@
+// The accuracy benchmark behind `partrans verify` (see verify.hpp and docs/accuracy.md).
+//
+// For each case, divergence error and resolution, one transport with relaxed weights serves
+// the four reconstruction methods (plain, rsf, relax, rsf+relax): they share trajectories
+// and volumes and differ only in the weights and the denominator used, so `plain` and `rsf`
+// are reconstructed from a copy whose weights are the frozen c_p v_p.
+#include "partrans/app/verify.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <functional>
+#include <map>
+#include <memory>
+#include <numbers>
+
+#include <fmt/format.h>
+#include <omp.h>
+
+#include "partrans/core/analytic_flows.hpp"
+#include "partrans/core/diagnostics.hpp"
+#include "partrans/core/error_norms.hpp"
+#include "partrans/core/grid_field.hpp"
+#include "partrans/core/perturbations.hpp"
+#include "partrans/core/profiles.hpp"
+#include "partrans/core/reference.hpp"
+#include "partrans/core/transport.hpp"
+#include "partrans/io/atomic_file.hpp"
+#include "partrans/io/vtk_writer.hpp"
+
+#ifndef PARTRANS_SOURCE_DIR
+#define PARTRANS_SOURCE_DIR ""
+#endif
+
+namespace partrans::app {
+namespace {
+
+namespace fs = std::filesystem;
+using Clock = std::chrono::steady_clock;
+
+double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+
+/// One verification case: an exact divergence-free flow, an initial profile, the time
+/// factor that perturbations follow, and the grids.
+template <int D>
+struct CaseSpec {
+  std::string name;
+  std::function<std::unique_ptr<VelocityField<D>>()> exact;
+  Profile<D> c0;
+  double period = 1;                       ///< T; outputs at T/2 and T
+  double peak_speed = 1;                   ///< scales the gradient perturbation's amplitude
+  std::function<double(double)> time_factor;
+  std::vector<std::size_t> resolutions;    ///< particles per axis over the domain
+  std::size_t output_nodes = 0;            ///< per axis, fixed for all resolutions
+  std::size_t sample_nodes = 0;            ///< per axis, the coarse grid of `sampled`
+  std::size_t snapshots = 1;               ///< of a sampled time-dependent flow
+  double cfl = 0.5;                        ///< dt = cfl h / peak_speed
+  int gradient_mode = 4;                   ///< of the gradient perturbation's potential
+};
+
+struct Perturbation {
+  std::string name;
+  double amplitude = 0;  ///< gradient: a / peak speed; noise: relative RMS
+};
+
+struct Row {
+  std::string case_name, perturbation;
+  double amplitude, div_rel_rms;
+  std::string method;
+  std::size_t resolution;
+  double time, l1, l2, linf, mass_error, peak_ratio, seconds;
+};
+
+std::string csv_header() {
+  return "case,perturbation,amplitude,div_rel_rms,method,resolution,time,l1,l2,linf,mass_error,peak_ratio,seconds\n";
+}
+std::string csv_line(const Row& r) {
+  return fmt::format("{},{},{:.6g},{:.6e},{},{},{:.6g},{:.6e},{:.6e},{:.6e},{:.6e},{:.6e},{:.3f}\n", r.case_name,
+                     r.perturbation, r.amplitude, r.div_rel_rms, r.method, r.resolution, r.time, r.l1, r.l2, r.linf,
+                     r.mass_error, r.peak_ratio, r.seconds);
+}
+
+/// The field particles move in, for one divergence error. `keep` owns what it refers to.
+template <int D>
+std::unique_ptr<VelocityField<D>> perturbed_field(const CaseSpec<D>& spec, const VelocityField<D>& exact,
+                                                  const Perturbation& p) {
+  if (p.name == "none") return nullptr;
+  if (p.name == "gradient")
+    return std::make_unique<GradientPerturbation<D>>(exact, p.amplitude * spec.peak_speed, spec.gradient_mode,
+                                                     spec.time_factor);
+  std::array<std::size_t, D> shape;
+  shape.fill(spec.sample_nodes);
+  const Grid<D> grid = Grid<D>::uniform(exact.domain(), shape);
+  std::vector<double> times;
+  for (std::size_t k = 0; k < spec.snapshots; ++k)
+    times.push_back(spec.snapshots == 1 ? 0.0 : spec.period * double(k) / double(spec.snapshots - 1));
+  auto snaps = sample_on_grid<D>(exact, grid, times);
+  if (p.name == "sampled+noise") add_noise<D>(grid, snaps, p.amplitude, 20261213, 3);
+  return std::make_unique<GridVelocityField<D>>(grid, std::move(snaps), Interpolation::linear, exact.periodic(),
+                                                "sampled " + exact.describe());
+}
+
+template <int D>
+class CaseRunner {
+public:
+  CaseRunner(CaseSpec<D> spec, const VerifyOptions& options, const fs::path& out, std::string& csv,
+             std::vector<Row>& rows)
+      : spec_(std::move(spec)), options_(options), out_(out), csv_(csv), rows_(rows), exact_(spec_.exact()) {
+    std::array<std::size_t, D> shape;
+    shape.fill(spec_.output_nodes);
+    grid_ = Grid<D>::uniform(exact_->domain(), shape);
+    // The exact references at T/2 and T, traced back once for all runs.
+    const ScalarFunction<D> c0 = spec_.c0;
+    for (double t : output_times())
+      reference_[t] = trace_back_reference<D>(*exact_, c0, GridTargets<D>{grid_}, 0.0, t, spec_.period / 2000);
+  }
+
+  void run(const std::vector<Perturbation>& perturbations) {
+    for (const auto& p : perturbations) {
+      const auto field = perturbed_field<D>(spec_, *exact_, p);
+      const VelocityField<D>& moving = field ? *field : *exact_;
+      const double h_out = grid_.axis(0).spacing();
+      const double div_rel = divergence_stats<D>(moving, GridTargets<D>{grid_}, 0.0, h_out).relative_rms;
+      for (std::size_t n : spec_.resolutions) run_resolution(moving, p, div_rel, n);
+    }
+  }
+
+private:
+  std::vector<double> output_times() const { return {0.5 * spec_.period, spec_.period}; }
+
+  void run_resolution(const VelocityField<D>& field, const Perturbation& p, double div_rel, std::size_t n) {
+    const Box<D> box = exact_->domain();
+    const double h = box.extent(0) / double(n);
+    // Steps: an even count so T/2 is a step boundary.
+    auto steps = static_cast<std::size_t>(std::ceil(spec_.period * spec_.peak_speed / (spec_.cfl * h)));
+    steps += steps % 2;
+    const double dt = spec_.period / double(steps);
+
+    ParticleStore<D> particles;
+    seed_lattice<D>(particles, box, h, spec_.c0);
+    TransportOptions topt;
+    topt.method = Method::relax;
+    topt.relax_factor = 1.0;
+    const auto t0 = Clock::now();
+    Transport<D> transport(field, std::move(particles), topt);
+    std::size_t done = 0;
+    double transport_seconds = 0;
+    for (double t_out : output_times()) {
+      const auto target = static_cast<std::size_t>(std::llround(t_out / dt));
+      const auto tt = Clock::now();
+      for (; done < target; ++done) transport.step(double(done) * dt, dt);
+      transport_seconds += seconds_since(tt);
+      evaluate_methods(transport.particles(), p, div_rel, n, h, t_out, transport_seconds);
+    }
+    (void)t0;
+  }
+
+  void evaluate_methods(const ParticleStore<D>& relaxed, const Perturbation& p, double div_rel, std::size_t n,
+                        double h, double t, double transport_seconds) {
+    ParticleStore<D> frozen = relaxed;  // plain weights: the c_p v_p they were created with
+    for (std::size_t k = 0; k < frozen.size(); ++k) frozen.weight[k] = frozen.concentration[k] * frozen.nominal_volume[k];
+    const std::pair<const char*, Method> methods[] = {
+        {"plain", Method::plain}, {"rsf", Method::rsf}, {"relax", Method::relax}, {"rsf+relax", Method::rsf_relax}};
+    for (const auto& [name, method] : methods) {
+      const auto tr = Clock::now();
+      ReconstructionOptions ropt;
+      ropt.method = method;
+      ropt.kernel = KernelType::m4;
+      ropt.epsilon = 1.5 * h;
+      const auto rec = reconstruct<D>(uses_relax(method) ? relaxed : frozen, GridTargets<D>{grid_}, ropt);
+      const double recon_seconds = seconds_since(tr);
+      record(p, div_rel, name, n, t, rec.concentration, transport_seconds + recon_seconds);
+    }
+  }
+
+  void record(const Perturbation& p, double div_rel, const std::string& method, std::size_t n, double t,
+              const std::vector<double>& c, double seconds) {
+    const auto norms = error_norms(c, reference_.at(t));
+    Row r{spec_.name, p.name, p.amplitude, div_rel, method, n, t, norms.l1, norms.l2, norms.linf,
+          norms.mass_error, norms.peak_ratio, seconds};
+    rows_.push_back(r);
+    csv_ += csv_line(r);
+    if (!options_.quiet)
+      fmt::print("verify: {:12} {:14} a={:<5g} {:10} n={:<4} t={:<5g} l2={:.3e} mass={:+.2e} peak={:.3f} ({:.1f} s)\n",
+                 spec_.name, p.name, p.amplitude, method, n, t, norms.l2, norms.mass_error, norms.peak_ratio, seconds);
+    // Maps for the plots: 2D, finest resolution, the strongest gradient error, at T/2.
+    if constexpr (D == 2) {
+      if (n == spec_.resolutions.back() && t == 0.5 * spec_.period && p.name == "gradient" &&
+          p.amplitude == strongest_gradient_) {
+        const std::string file = fmt::format("map_{}_{}.vti", spec_.name, method == "rsf+relax" ? "rsf_relax" : method);
+        io::write_grid<2>((out_ / file).string(), grid_, {{"concentration", &c, 1}, {"exact", &reference_.at(t), 1}});
+      }
+    }
+  }
+
+public:
+  double strongest_gradient_ = 0;
+
+private:
+  CaseSpec<D> spec_;
+  const VerifyOptions& options_;
+  fs::path out_;
+  std::string& csv_;
+  std::vector<Row>& rows_;
+  std::unique_ptr<VelocityField<D>> exact_;
+  Grid<D> grid_;
+  std::map<double, std::vector<double>> reference_;
+};
+
+/// Least-squares slope of log(error) against log(1 / resolution): the measured order.
+double measured_order(const std::vector<std::pair<double, double>>& n_err) {
+  if (n_err.size() < 2) return NAN;
+  double sx = 0, sy = 0, sxx = 0, sxy = 0;
+  for (const auto& [n, e] : n_err) {
+    const double x = -std::log(n), y = std::log(e);
+    sx += x, sy += y, sxx += x * x, sxy += x * y;
+  }
+  const double m = double(n_err.size());
+  return (m * sxy - sx * sy) / (m * sxx - sx * sx);
+}
+
+/// summary.md: for each case, divergence error and time, the relative L2 error of each
+/// method at every resolution, its measured order, and mass error and peak ratio at the finest.
+std::string summary_markdown(const std::vector<Row>& rows) {
+  std::string md = "# partrans verify: summary\n\nRelative L2 error against the exact solution per resolution "
+                   "(particles per axis), the order fitted over the resolutions, and the relative mass error and "
+                   "peak ratio at the finest resolution. `div_rel` is h rms(div u) / rms(|u|) on the output grid.\n";
+  std::vector<std::string> groups;
+  for (const auto& r : rows) {
+    const std::string g = fmt::format("{}|{}|{}|{}", r.case_name, r.perturbation, r.amplitude, r.time);
+    if (std::find(groups.begin(), groups.end(), g) == groups.end()) groups.push_back(g);
+  }
+  for (const auto& g : groups) {
+    std::vector<const Row*> in;
+    for (const auto& r : rows)
+      if (fmt::format("{}|{}|{}|{}", r.case_name, r.perturbation, r.amplitude, r.time) == g) in.push_back(&r);
+    std::vector<std::size_t> res;
+    std::vector<std::string> methods;
+    for (const Row* r : in) {
+      if (std::find(res.begin(), res.end(), r->resolution) == res.end()) res.push_back(r->resolution);
+      if (std::find(methods.begin(), methods.end(), r->method) == methods.end()) methods.push_back(r->method);
+    }
+    std::sort(res.begin(), res.end());
+    const Row& first = *in.front();
+    md += fmt::format("\n## {}, {}{}, t = {:g} (div_rel = {:.2e})\n\n| method |", first.case_name, first.perturbation,
+                      first.amplitude ? fmt::format(" {:g}", first.amplitude) : "", first.time, first.div_rel_rms);
+    for (std::size_t n : res) md += fmt::format(" L2, n={} |", n);
+    md += " order | mass error | peak ratio |\n|---|";
+    for (std::size_t k = 0; k < res.size() + 3; ++k) md += "---|";
+    md += "\n";
+    for (const auto& m : methods) {
+      md += "| " + m + " |";
+      std::vector<std::pair<double, double>> n_err;
+      const Row* finest = nullptr;
+      for (std::size_t n : res) {
+        const Row* hit = nullptr;
+        for (const Row* r : in)
+          if (r->method == m && r->resolution == n) hit = r;
+        md += hit ? fmt::format(" {:.3e} |", hit->l2) : " |";
+        if (hit) n_err.emplace_back(double(n), hit->l2), finest = hit;
+      }
+      md += fmt::format(" {:.2f} | {:+.2e} | {:.3f} |\n", measured_order(n_err), finest ? finest->mass_error : NAN,
+                        finest ? finest->peak_ratio : NAN);
+    }
+  }
+  return md;
+}
+
+CaseSpec<2> rotation_case(bool quick) {
+  CaseSpec<2> s;
+  s.name = "rotation";
+  const Box<2> box{{-1, -1}, {1, 1}};
+  s.exact = [box] { return std::make_unique<SolidBodyRotation<2>>(box, Vec<2>{0, 0}, 2 * std::numbers::pi); };
+  s.c0 = Profile<2>{ProfileShape::gaussian, {0.4, 0.0}, 0.12, 1.0};
+  s.period = 1;  // one turn
+  s.peak_speed = 2 * std::numbers::pi * 0.4;  // at the hill's centre
+  s.time_factor = [](double) { return 1.0; };
+  s.resolutions = quick ? std::vector<std::size_t>{40, 80, 160} : std::vector<std::size_t>{50, 100, 200, 400};
+  s.output_nodes = 101;
+  s.sample_nodes = 33;
+  return s;
+}
+
+CaseSpec<2> swirl_case(bool quick) {
+  CaseSpec<2> s;
+  s.name = "swirl";
+  s.period = 1.5;
+  s.exact = [T = s.period] { return std::make_unique<Swirl>(T); };
+  s.c0 = Profile<2>{ProfileShape::cosine_bell, {0.5, 0.75}, 0.15, 1.0};
+  s.peak_speed = 1;
+  s.time_factor = [T = s.period](double t) { return std::cos(std::numbers::pi * t / T); };
+  s.resolutions = quick ? std::vector<std::size_t>{32, 64, 128} : std::vector<std::size_t>{32, 64, 128, 256};
+  s.output_nodes = 101;
+  s.sample_nodes = 33;
+  s.snapshots = 33;
+  return s;
+}
+
+CaseSpec<3> deformation_case(bool) {
+  CaseSpec<3> s;
+  s.name = "deformation";
+  s.period = 3;
+  s.exact = [T = s.period] { return std::make_unique<Deformation3D>(T); };
+  s.c0 = Profile<3>{ProfileShape::cosine_bell, {0.35, 0.35, 0.35}, 0.15, 1.0};
+  s.peak_speed = 2;
+  s.time_factor = [T = s.period](double t) { return std::cos(std::numbers::pi * t / T); };
+  s.resolutions = {24, 32, 48};
+  s.output_nodes = 41;
+  s.sample_nodes = 17;
+  s.snapshots = 33;
+  s.cfl = 1.0;
+  return s;
+}
+
+}  // namespace
+
+std::size_t run_verify(const VerifyOptions& options) {
+  if (options.threads > 0) omp_set_num_threads(options.threads);
+  const fs::path out(options.out);
+  std::error_code ec;
+  fs::create_directories(out, ec);
+  if (ec) throw IoError(fmt::format("{}: cannot create the output folder: {}", options.out, ec.message()));
+
+  const std::vector<Perturbation> full = {
+      {"none", 0}, {"gradient", 0.05}, {"gradient", 0.2}, {"sampled", 0}, {"sampled+noise", 0.05}};
+  const std::vector<Perturbation> quick = {{"none", 0}, {"gradient", 0.05}, {"sampled", 0}};
+  const auto& perturbations = options.quick ? quick : full;
+
+  std::string csv = csv_header();
+  std::vector<Row> rows;
+  const auto t0 = Clock::now();
+  {
+    CaseRunner<2> r(rotation_case(options.quick), options, out, csv, rows);
+    r.strongest_gradient_ = options.quick ? 0.05 : 0.2;
+    r.run(perturbations);
+  }
+  {
+    CaseRunner<2> r(swirl_case(options.quick), options, out, csv, rows);
+    r.strongest_gradient_ = options.quick ? 0.05 : 0.2;
+    r.run(perturbations);
+  }
+  if (!options.quick) {
+    CaseRunner<3> r(deformation_case(options.quick), options, out, csv, rows);
+    r.run({{"none", 0}, {"gradient", 0.2}, {"sampled", 0}});
+  }
+  io::write_text_atomically((out / "accuracy.csv").string(), csv);
+  io::write_text_atomically((out / "summary.md").string(), summary_markdown(rows));
+
+  const std::string script = std::string(PARTRANS_SOURCE_DIR) + "/scripts/plot_accuracy.py";
+  if (options.plots) {
+    if (fs::exists(script) && fs::exists("/usr/bin/python3")) {
+      const std::string cmd = fmt::format("/usr/bin/python3 '{}' --out '{}'", script, out.string());
+      if (std::system(cmd.c_str()) != 0)
+        fmt::print(stderr, "partrans verify: the plotting script failed ({}); accuracy.csv is complete\n", cmd);
+    } else {
+      fmt::print(stderr, "partrans verify: {} not found; accuracy.csv is complete, plot it with that script\n", script);
+    }
+  }
+  if (!options.quiet)
+    fmt::print("verify: {} runs in {:.1f} s; results in {}/ (accuracy.csv, summary.md, *.png)\n", rows.size(),
+               seconds_since(t0), out.string());
+  return rows.size();
+}
+
+}  // namespace partrans::app
