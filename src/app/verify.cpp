@@ -25,6 +25,7 @@
 #include "partrans/core/grid_field.hpp"
 #include "partrans/core/perturbations.hpp"
 #include "partrans/core/profiles.hpp"
+#include "partrans/core/projection.hpp"
 #include "partrans/core/reference.hpp"
 #include "partrans/core/transport.hpp"
 #include "partrans/io/atomic_file.hpp"
@@ -39,6 +40,9 @@ namespace {
 
 namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
+
+/// Steps between remeshings in the remesh methods.
+constexpr std::size_t kRemeshEvery = 5;
 
 double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 
@@ -123,56 +127,82 @@ public:
       const VelocityField<D>& moving = field ? *field : *exact_;
       const double h_out = grid_.axis(0).spacing();
       const double div_rel = divergence_stats<D>(moving, GridTargets<D>{grid_}, 0.0, h_out).relative_rms;
-      for (std::size_t n : spec_.resolutions) run_resolution(moving, p, div_rel, n);
+      const auto* gridded = dynamic_cast<const GridVelocityField<D>*>(field.get());
+      std::unique_ptr<GridVelocityField<D>> projected;
+      if (gridded) projected = std::make_unique<GridVelocityField<D>>(project<D>(*gridded));
+      for (std::size_t n : spec_.resolutions) run_resolution(moving, projected.get(), p, div_rel, n);
     }
   }
 
 private:
   std::vector<double> output_times() const { return {0.5 * spec_.period, spec_.period}; }
 
-  void run_resolution(const VelocityField<D>& field, const Perturbation& p, double div_rel, std::size_t n) {
-    const Box<D> box = exact_->domain();
-    const double h = box.extent(0) / double(n);
+  /// Steps a transport in `field` to T/2 and T, calling `at_output(particles, t, seconds)`.
+  template <class F>
+  void transport(const VelocityField<D>& field, double h, double dt, std::size_t steps, TransportOptions topt,
+                 F&& at_output) {
+    (void)steps;
+    ParticleStore<D> particles;
+    seed_lattice<D>(particles, exact_->domain(), h, spec_.c0);
+    Transport<D> tr(field, std::move(particles), topt);
+    std::size_t done = 0;
+    double seconds = 0;
+    for (double t_out : output_times()) {
+      const auto target = static_cast<std::size_t>(std::llround(t_out / dt));
+      const auto t0 = Clock::now();
+      for (; done < target; ++done) tr.step(double(done) * dt, dt);
+      seconds += seconds_since(t0);
+      at_output(tr.particles(), t_out, seconds);
+    }
+  }
+
+  void run_resolution(const VelocityField<D>& field, const GridVelocityField<D>* projected, const Perturbation& p,
+                      double div_rel, std::size_t n) {
+    const double h = exact_->domain().extent(0) / double(n);
     // Steps: an even count so T/2 is a step boundary.
     auto steps = static_cast<std::size_t>(std::ceil(spec_.period * spec_.peak_speed / (spec_.cfl * h)));
     steps += steps % 2;
     const double dt = spec_.period / double(steps);
 
-    ParticleStore<D> particles;
-    seed_lattice<D>(particles, box, h, spec_.c0);
-    TransportOptions topt;
-    topt.method = Method::relax;
-    topt.relax_factor = 1.0;
-    const auto t0 = Clock::now();
-    Transport<D> transport(field, std::move(particles), topt);
-    std::size_t done = 0;
-    double transport_seconds = 0;
-    for (double t_out : output_times()) {
-      const auto target = static_cast<std::size_t>(std::llround(t_out / dt));
-      const auto tt = Clock::now();
-      for (; done < target; ++done) transport.step(double(done) * dt, dt);
-      transport_seconds += seconds_since(tt);
-      evaluate_methods(transport.particles(), p, div_rel, n, h, t_out, transport_seconds);
+    // One transport with relaxed weights for plain, rsf, relax and rsf+relax.
+    TransportOptions relaxed;
+    relaxed.method = Method::relax;
+    transport(field, h, dt, steps, relaxed, [&](const ParticleStore<D>& ps, double t, double seconds) {
+      ParticleStore<D> frozen = ps;  // plain weights: the c_p v_p they were created with
+      for (std::size_t k = 0; k < frozen.size(); ++k) frozen.weight[k] = frozen.concentration[k] * frozen.nominal_volume[k];
+      reconstruct_and_record(frozen, Method::plain, "plain", p, div_rel, n, h, t, seconds);
+      reconstruct_and_record(frozen, Method::rsf, "rsf", p, div_rel, n, h, t, seconds);
+      reconstruct_and_record(ps, Method::relax, "relax", p, div_rel, n, h, t, seconds);
+      reconstruct_and_record(ps, Method::rsf_relax, "rsf+relax", p, div_rel, n, h, t, seconds);
+    });
+    // Remeshing every few steps, with frozen and with relaxed weights.
+    for (const bool relax : {false, true}) {
+      TransportOptions r;
+      r.method = relax ? Method::relax : Method::plain;
+      r.remesh_every = kRemeshEvery;
+      r.remesh_spacing = h;
+      transport(field, h, dt, steps, r, [&](const ParticleStore<D>& ps, double t, double seconds) {
+        reconstruct_and_record(ps, Method::plain, relax ? "remesh+relax" : "remesh", p, div_rel, n, h, t, seconds);
+      });
     }
-    (void)t0;
+    // The projected field, for the gridded divergence errors.
+    if (projected) {
+      transport(*projected, h, dt, steps, TransportOptions{}, [&](const ParticleStore<D>& ps, double t, double seconds) {
+        reconstruct_and_record(ps, Method::plain, "projection", p, div_rel, n, h, t, seconds);
+      });
+    }
   }
 
-  void evaluate_methods(const ParticleStore<D>& relaxed, const Perturbation& p, double div_rel, std::size_t n,
-                        double h, double t, double transport_seconds) {
-    ParticleStore<D> frozen = relaxed;  // plain weights: the c_p v_p they were created with
-    for (std::size_t k = 0; k < frozen.size(); ++k) frozen.weight[k] = frozen.concentration[k] * frozen.nominal_volume[k];
-    const std::pair<const char*, Method> methods[] = {
-        {"plain", Method::plain}, {"rsf", Method::rsf}, {"relax", Method::relax}, {"rsf+relax", Method::rsf_relax}};
-    for (const auto& [name, method] : methods) {
-      const auto tr = Clock::now();
-      ReconstructionOptions ropt;
-      ropt.method = method;
-      ropt.kernel = KernelType::m4;
-      ropt.epsilon = 1.5 * h;
-      const auto rec = reconstruct<D>(uses_relax(method) ? relaxed : frozen, GridTargets<D>{grid_}, ropt);
-      const double recon_seconds = seconds_since(tr);
-      record(p, div_rel, name, n, t, rec.concentration, transport_seconds + recon_seconds);
-    }
+  void reconstruct_and_record(const ParticleStore<D>& particles, Method method, const char* name,
+                              const Perturbation& p, double div_rel, std::size_t n, double h, double t,
+                              double transport_seconds) {
+    const auto t0 = Clock::now();
+    ReconstructionOptions ropt;
+    ropt.method = method;
+    ropt.kernel = KernelType::m4;
+    ropt.epsilon = 1.5 * h;
+    const auto rec = reconstruct<D>(particles, GridTargets<D>{grid_}, ropt);
+    record(p, div_rel, name, n, t, rec.concentration, transport_seconds + seconds_since(t0));
   }
 
   void record(const Perturbation& p, double div_rel, const std::string& method, std::size_t n, double t,
@@ -189,7 +219,9 @@ private:
     if constexpr (D == 2) {
       if (n == spec_.resolutions.back() && t == 0.5 * spec_.period && p.name == "gradient" &&
           p.amplitude == strongest_gradient_) {
-        const std::string file = fmt::format("map_{}_{}.vti", spec_.name, method == "rsf+relax" ? "rsf_relax" : method);
+        std::string tag = method;
+        std::replace(tag.begin(), tag.end(), '+', '_');
+        const std::string file = fmt::format("map_{}_{}.vti", spec_.name, tag);
         io::write_grid<2>((out_ / file).string(), grid_, {{"concentration", &c, 1}, {"exact", &reference_.at(t), 1}});
       }
     }

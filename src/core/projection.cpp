@@ -207,22 +207,6 @@ Stats stats(const std::vector<double>& v) {
   return s;
 }
 
-/// describe() is "<origin>: <shape> ..."; the origin is what precedes the suffix that
-/// GridVelocityField::describe appends (it has no origin accessor).
-template <int D>
-std::string origin_of(const GridVelocityField<D>& field) {
-  const std::string text = field.describe();
-  std::string shape;
-  for (int a = 0; a < D; ++a) shape += fmt::format("{}{}", a ? "x" : "", field.grid().shape(a));
-  const std::string suffix =
-      fmt::format(": {} {} grid, {} snapshot(s), {} interpolation", shape,
-                  field.grid().is_uniform() ? "uniform" : "rectilinear", field.snapshots().size(),
-                  field.order() == Interpolation::linear ? "linear" : "cubic");
-  if (text.size() > suffix.size() && text.compare(text.size() - suffix.size(), suffix.size(), suffix) == 0)
-    return text.substr(0, text.size() - suffix.size());
-  return "projected grid field";
-}
-
 }  // namespace
 
 template <int D>
@@ -305,7 +289,7 @@ GridVelocityField<D> project(const GridVelocityField<D>& field, std::vector<Proj
   for (Snapshot& s : snapshots) out.push_back(project_divergence_free(field.grid(), s.values));
   if (reports) *reports = std::move(out);
   return GridVelocityField<D>(field.grid(), std::move(snapshots), field.order(), field.periodic(),
-                              origin_of(field));
+                              field.origin());
 }
 
 template std::vector<double> discrete_divergence<2>(const Grid<2>&, const std::vector<double>&);

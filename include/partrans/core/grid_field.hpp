@@ -61,6 +61,8 @@ public:
   const Grid<D>& grid() const { return grid_; }
   const std::vector<Snapshot>& snapshots() const { return snapshots_; }
   Interpolation order() const { return order_; }
+  /// What the data is, for messages: a file name or a description.
+  const std::string& origin() const { return origin_; }
 
   std::string describe() const override {
     std::string shape;
