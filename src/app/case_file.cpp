@@ -31,6 +31,18 @@ void read_field(const TableReader& t, CaseConfig& c, const fs::path& base) {
   f.type = t.choice("type", {"analytic", "vtk"}, "analytic");
   f.interpolation = t.choice("interpolation", {"linear", "cubic"}, "linear");
   f.periodic = t.strings("periodic");
+  f.gradient_amplitude = t.number("gradient_amplitude", 0.0);
+  f.gradient_mode = static_cast<int>(t.count("gradient_mode", 1));
+  if (f.gradient_mode < 1) throw t.error("gradient_mode", "expected an integer of at least 1");
+  if (t.has("gradient_mode") && f.gradient_amplitude == 0) throw t.error("gradient_mode", "only with gradient_amplitude");
+  f.noise = t.number("noise", 0.0);
+  if (f.noise < 0) throw t.error("noise", "expected a relative size >= 0");
+  f.noise_seed = t.count("noise_seed", 1);
+  f.noise_window = t.count("noise_window", 1);
+  if (f.noise_window < 1) throw t.error("noise_window", "expected a window of at least 1 node");
+  for (const char* key : {"noise_seed", "noise_window"})
+    if (t.has(key) && f.noise == 0) throw t.error(key, "only with noise");
+  f.project = t.boolean("project", false);
   for (const auto& axis : f.periodic)
     if (axis != "x" && axis != "y" && (axis != "z" || d < 3))
       throw t.error("periodic", fmt::format("'{}' is not an axis of a {}D case (expected x, y{})", axis, d, d == 3 ? ", z" : ""));
@@ -52,6 +64,12 @@ void read_field(const TableReader& t, CaseConfig& c, const fs::path& base) {
     f.array = t.string("array", "U");
     return;
   }
+  const bool gridded = t.has("sample_shape");
+  if (f.noise > 0 && !gridded)
+    throw t.error("noise", "noise is added to a gridded field: give sample_shape (or use type = \"vtk\")");
+  if (f.project && !gridded)
+    throw t.error("project", "the projection works on a gridded field, and an analytic flow is exactly "
+                             "divergence-free already: give sample_shape (or use type = \"vtk\")");
   for (const char* key : {"file", "files", "times", "array"})
     if (t.has(key)) throw t.error(key, "only for field.type = \"vtk\"");
   f.flow = t.choice("flow", kFlows);
@@ -143,7 +161,8 @@ CaseConfig read_case_file(const std::string& path) {
   CaseConfig c;
   c.file = path;
   const fs::path base = fs::path(path).parent_path();
-  const TableReader top(root, path, "", {"case", "field", "seed", "inflow", "ambient", "time", "reconstruction", "output"});
+  const TableReader top(root, path, "",
+                        {"case", "field", "seed", "inflow", "ambient", "time", "remesh", "reconstruction", "output"});
 
   const toml::table* case_table = top.subtable("case");
   if (!case_table) throw ConfigError(path + ": missing table [case] (with 'dimension')");
@@ -162,7 +181,8 @@ CaseConfig read_case_file(const std::string& path) {
   read_field(TableReader(*field_table, path, "field",
                          {"type", "flow", "lower", "upper", "period", "omega", "center", "velocity", "alpha", "abc",
                           "sample_shape", "sample_snapshots", "file", "files", "times", "array", "interpolation",
-                          "periodic"}),
+                          "periodic", "gradient_amplitude", "gradient_mode", "noise", "noise_seed", "noise_window",
+                          "project"}),
              c, base);
 
   if (const toml::table* seed = top.subtable("seed")) {
@@ -225,6 +245,12 @@ CaseConfig read_case_file(const std::string& path) {
   }
 
   const toml::table empty;
+  if (const toml::table* remesh = top.subtable("remesh")) {
+    const TableReader t(*remesh, path, "remesh", {"every", "spacing"});
+    c.remesh.every = t.count("every");
+    if (c.remesh.every == 0) throw t.error("every", "expected a number of steps of at least 1");
+    c.remesh.spacing = t.positive("spacing", c.seed.spacing > 0 ? std::optional<double>(c.seed.spacing) : std::nullopt);
+  }
   {
     const toml::table* rec = top.subtable("reconstruction");
     const TableReader t(rec ? *rec : empty, path, "reconstruction",

@@ -4,7 +4,9 @@
 
 #include <cmath>
 #include <filesystem>
+#include <functional>
 #include <memory>
+#include <numbers>
 #include <optional>
 
 #include <fmt/format.h>
@@ -13,7 +15,10 @@
 #include "expression.hpp"
 #include "partrans/core/analytic_flows.hpp"
 #include "partrans/core/grid_field.hpp"
+#include "partrans/core/diagnostics.hpp"
+#include "partrans/core/perturbations.hpp"
 #include "partrans/core/profiles.hpp"
+#include "partrans/core/projection.hpp"
 #include "partrans/core/transport.hpp"
 #include "partrans/io/atomic_file.hpp"
 #include "partrans/io/vtk_reader.hpp"
@@ -77,43 +82,80 @@ std::unique_ptr<VelocityField<D>> make_analytic(const CaseConfig& c) {
   throw ConfigError(fmt::format("{}: field.flow: '{}' is not available in {}D", c.file, f.flow, D));
 }
 
+/// The field particles move in and the fields it is built from (a perturbation borrows its
+/// base), built in this order: source (analytic or VTK), gradient perturbation, sampling on
+/// a grid, noise, projection.
 template <int D>
-std::unique_ptr<VelocityField<D>> make_field(const CaseConfig& c) {
+struct FieldStack {
+  std::vector<std::unique_ptr<VelocityField<D>>> layers;
+  const VelocityField<D>& top() const { return *layers.back(); }
+  const GridVelocityField<D>* gridded() const { return dynamic_cast<const GridVelocityField<D>*>(layers.back().get()); }
+};
+
+template <int D>
+std::unique_ptr<VelocityField<D>> read_vtk_field(const CaseConfig& c, Interpolation order) {
+  const FieldConfig& f = c.field;
+  std::vector<Snapshot> snaps;
+  std::optional<Grid<D>> grid;
+  for (std::size_t k = 0; k < f.files.size(); ++k) {
+    if (io::vtk_grid_dimension(f.files[k]) != D)
+      throw InputError(fmt::format("{}: the grid is {}D but the case {} has case.dimension = {}", f.files[k],
+                                   io::vtk_grid_dimension(f.files[k]), c.file, D));
+    auto data = io::read_vtk_grid<D>(f.files[k], f.array, D);
+    if (grid && data.grid.shape() != grid->shape())
+      throw InputError(fmt::format("{}: grid differs from the first snapshot's ({})", f.files[k], f.files[0]));
+    if (!grid) grid = data.grid;
+    // Non-finite values are reported with the name of the file that holds them.
+    GridVelocityField<D>(data.grid, {Snapshot{0, data.values}}, order, {}, f.files[k] + " (array '" + f.array + "')");
+    snaps.push_back({f.times[k], std::move(data.values)});
+  }
+  return std::make_unique<GridVelocityField<D>>(*grid, std::move(snaps), order, periodic_axes<D>(f),
+                                                f.files.size() == 1 ? f.files[0] : f.files[0] + " ...");
+}
+
+template <int D>
+FieldStack<D> make_field(const CaseConfig& c) {
   const FieldConfig& f = c.field;
   const Interpolation order = f.interpolation == "cubic" ? Interpolation::cubic : Interpolation::linear;
-  if (f.type == "vtk") {
-    std::vector<Snapshot> snaps;
-    std::optional<Grid<D>> grid;
-    for (std::size_t k = 0; k < f.files.size(); ++k) {
-      if (io::vtk_grid_dimension(f.files[k]) != D)
-        throw InputError(fmt::format("{}: the grid is {}D but the case {} has case.dimension = {}", f.files[k],
-                                     io::vtk_grid_dimension(f.files[k]), c.file, D));
-      auto data = io::read_vtk_grid<D>(f.files[k], f.array, D);
-      if (grid && data.grid.shape() != grid->shape())
-        throw InputError(fmt::format("{}: grid differs from the first snapshot's ({})", f.files[k], f.files[0]));
-      if (!grid) grid = data.grid;
-      // Non-finite values are reported with the name of the file that holds them.
-      GridVelocityField<D>(data.grid, {Snapshot{0, data.values}}, order, {}, f.files[k] + " (array '" + f.array + "')");
-      snaps.push_back({f.times[k], std::move(data.values)});
-    }
-    return std::make_unique<GridVelocityField<D>>(*grid, std::move(snaps), order, periodic_axes<D>(f),
-                                                  f.files.size() == 1 ? f.files[0] : f.files[0] + " ...");
+  FieldStack<D> stack;
+  stack.layers.push_back(f.type == "vtk" ? read_vtk_field<D>(c, order) : make_analytic<D>(c));
+  const bool reversing = f.flow == "swirl" || f.flow == "deformation";
+  if (f.gradient_amplitude != 0) {
+    // Follows the reversal of the time-reversing flows, so that the error reverses with them.
+    std::function<double(double)> g = [](double) { return 1.0; };
+    if (reversing) g = [T = f.period](double t) { return std::cos(std::numbers::pi * t / T); };
+    stack.layers.push_back(
+        std::make_unique<GradientPerturbation<D>>(stack.top(), f.gradient_amplitude, f.gradient_mode, g));
   }
-  auto analytic = make_analytic<D>(c);
-  if (f.sample_shape.empty()) return analytic;
-  // The same flow sampled on a grid: its interpolant is what a gridded field gives.
-  std::array<std::size_t, D> shape{};
-  for (int a = 0; a < D; ++a) shape[a] = f.sample_shape[a];
-  const Grid<D> grid = Grid<D>::uniform(analytic->domain(), shape);
-  const bool steady = f.flow != "swirl" && f.flow != "deformation";
-  const std::size_t count = f.sample_snapshots ? f.sample_snapshots : (steady ? 1 : 65);
-  std::vector<double> times;
-  for (std::size_t k = 0; k < count; ++k)
-    times.push_back(count == 1 ? c.time.start : c.time.start + (c.time.end - c.time.start) * double(k) / double(count - 1));
-  auto periodic = analytic->periodic();
-  for (int a = 0; a < D; ++a) periodic[a] = periodic[a] || periodic_axes<D>(f)[a];
-  return std::make_unique<GridVelocityField<D>>(grid, sample_on_grid<D>(*analytic, grid, times), order, periodic,
-                                                "sampled " + analytic->describe());
+  if (!f.sample_shape.empty()) {
+    // The flow sampled on a grid: its interpolant is what a gridded field gives.
+    std::array<std::size_t, D> shape{};
+    for (int a = 0; a < D; ++a) shape[a] = f.sample_shape[a];
+    const Grid<D> grid = Grid<D>::uniform(stack.top().domain(), shape);
+    const std::size_t count = f.sample_snapshots ? f.sample_snapshots : (reversing ? 65 : 1);
+    std::vector<double> times;
+    for (std::size_t k = 0; k < count; ++k)
+      times.push_back(count == 1 ? c.time.start : c.time.start + (c.time.end - c.time.start) * double(k) / double(count - 1));
+    auto periodic = stack.top().periodic();
+    for (int a = 0; a < D; ++a) periodic[a] = periodic[a] || periodic_axes<D>(f)[a];
+    stack.layers.push_back(std::make_unique<GridVelocityField<D>>(grid, sample_on_grid<D>(stack.top(), grid, times),
+                                                                  order, periodic, "sampled " + stack.top().describe()));
+  }
+  if (f.noise > 0) {
+    const auto* g = stack.gridded();
+    auto snaps = g->snapshots();
+    add_noise<D>(g->grid(), snaps, f.noise, f.noise_seed, f.noise_window);
+    stack.layers.push_back(std::make_unique<GridVelocityField<D>>(
+        g->grid(), std::move(snaps), order, g->periodic(), fmt::format("{} + {:g} noise", g->origin(), f.noise)));
+  }
+  if (f.project) {
+    try {
+      stack.layers.push_back(std::make_unique<GridVelocityField<D>>(project<D>(*stack.gridded())));
+    } catch (const ConfigError& e) {
+      throw ConfigError(fmt::format("{}: field.project: {}", c.file, e.what()));
+    }
+  }
+  return stack;
 }
 
 /// Linear interpolation of a gridded scalar, for an initial concentration from a file.
@@ -185,7 +227,8 @@ struct OutputSchedule {
 template <int D>
 RunSummary run(const CaseConfig& c, const RunOptions& options) {
   // ---- Build and check everything; nothing is written until this is done. ----
-  const auto field = make_field<D>(c);
+  const FieldStack<D> stack = make_field<D>(c);
+  const VelocityField<D>* field = &stack.top();
   const Box<D> domain = field->domain();
   const auto periodic = field->periodic();
 
@@ -232,6 +275,10 @@ RunSummary run(const CaseConfig& c, const RunOptions& options) {
   topt.method = rc.method == "rsf" ? Method::rsf : rc.method == "relax" ? Method::relax
                 : rc.method == "rsf+relax" ? Method::rsf_relax : Method::plain;
   topt.relax_factor = rc.relax_factor;
+  if (c.remesh.every) {
+    topt.remesh_every = c.remesh.every;
+    topt.remesh_spacing = c.remesh.spacing;
+  }
 
   ReconstructionOptions ropt;
   ropt.method = topt.method;
@@ -247,6 +294,9 @@ RunSummary run(const CaseConfig& c, const RunOptions& options) {
     out_shape[a] = rc.shape.empty() ? std::max<std::size_t>(2, std::size_t(std::llround(out_box.extent(a) / spacing)) + 1)
                                     : rc.shape[a];
   const Grid<D> out_grid = Grid<D>::uniform(out_box, out_shape);
+  // How divergent the field is where the tracer is reconstructed, at the start.
+  const double div_rel =
+      divergence_stats<D>(*field, HaltonTargets<D>{out_box}, c.time.start, out_grid.axis(0).spacing()).relative_rms;
   std::vector<Vec<D>> probes;
   for (const auto& p : rc.probes) probes.push_back(make_vec<D>(p));
 
@@ -355,9 +405,11 @@ RunSummary run(const CaseConfig& c, const RunOptions& options) {
   summary.remesh = l.remesh.value();
   summary.in_domain = l.in_domain;
   summary.residual = l.residual();
+  summary.div_rel_rms = div_rel;
   if (!options.quiet) {
     fmt::print("partrans: {} ({}D, {}), {} steps of {:.6g}, {} particles at the end, {:.2f} s\n", c.name, D,
                field->describe(), steps, dt, summary.particles, progress.seconds());
+    fmt::print("field divergence at t = {:g}: h rms(div u) / rms(|u|) = {:.3e} over the output box (h its spacing)\n", c.time.start, div_rel);
     fmt::print("mass ledger (tracer units):\n");
     fmt::print("  initial     {:+.12e}\n  injected    {:+.12e}\n  outflow     {:+.12e}\n", summary.initial,
                summary.injected, summary.outflow);

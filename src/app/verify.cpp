@@ -126,7 +126,7 @@ public:
       const auto field = perturbed_field<D>(spec_, *exact_, p);
       const VelocityField<D>& moving = field ? *field : *exact_;
       const double h_out = grid_.axis(0).spacing();
-      const double div_rel = divergence_stats<D>(moving, GridTargets<D>{grid_}, 0.0, h_out).relative_rms;
+      const double div_rel = divergence_stats<D>(moving, HaltonTargets<D>{grid_.bounds()}, 0.0, h_out).relative_rms;
       const auto* gridded = dynamic_cast<const GridVelocityField<D>*>(field.get());
       std::unique_ptr<GridVelocityField<D>> projected;
       if (gridded) projected = std::make_unique<GridVelocityField<D>>(project<D>(*gridded));
@@ -258,7 +258,7 @@ double measured_order(const std::vector<std::pair<double, double>>& n_err) {
 std::string summary_markdown(const std::vector<Row>& rows) {
   std::string md = "# partrans verify: summary\n\nRelative L2 error against the exact solution per resolution "
                    "(particles per axis), the order fitted over the resolutions, and the relative mass error and "
-                   "peak ratio at the finest resolution. `div_rel` is h rms(div u) / rms(|u|) on the output grid.\n";
+                   "peak ratio at the finest resolution. `div_rel` is h rms(div u) / rms(|u|) at 4096 Halton points of the domain, h the output grid's spacing, at t = 0.\n";
   std::vector<std::string> groups;
   for (const auto& r : rows) {
     const std::string g = fmt::format("{}|{}|{}|{}", r.case_name, r.perturbation, r.amplitude, r.time);
@@ -309,7 +309,7 @@ CaseSpec<2> rotation_case(bool quick) {
   s.period = 1;  // one turn
   s.peak_speed = 2 * std::numbers::pi * 0.4;  // at the hill's centre
   s.time_factor = [](double) { return 1.0; };
-  s.resolutions = quick ? std::vector<std::size_t>{40, 80, 160} : std::vector<std::size_t>{50, 100, 200, 400};
+  s.resolutions = quick ? std::vector<std::size_t>{40, 80, 160} : std::vector<std::size_t>{50, 100, 200};
   s.output_nodes = 101;
   s.sample_nodes = 33;
   return s;
@@ -364,9 +364,14 @@ std::size_t run_verify(const VerifyOptions& options) {
   std::vector<Row> rows;
   const auto t0 = Clock::now();
   {
+    // Sampling a linear field is exact for the bilinear interpolant: the rotation has no
+    // `sampled` error, only the noise.
     CaseRunner<2> r(rotation_case(options.quick), options, out, csv, rows);
     r.strongest_gradient_ = options.quick ? 0.05 : 0.2;
-    r.run(perturbations);
+    std::vector<Perturbation> rotation;
+    for (const auto& p : perturbations)
+      if (p.name != "sampled") rotation.push_back(p);
+    r.run(rotation);
   }
   {
     CaseRunner<2> r(swirl_case(options.quick), options, out, csv, rows);

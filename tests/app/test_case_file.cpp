@@ -124,3 +124,21 @@ TEST(CaseFile, VtkFieldNeedsAFile) {
                                     "type = \"vtk\""));
   EXPECT_THAT(msg, HasSubstr("give either 'file' (a steady field) or 'files' with 'times'"));
 }
+
+TEST(CaseFile, NoiseAndProjectionNeedAGriddedField) {
+  EXPECT_THAT(error_of(replace(small_swirl_case(), "period = 1.5", "period = 1.5\nnoise = 0.05")),
+              HasSubstr("field.noise: noise is added to a gridded field: give sample_shape"));
+  EXPECT_THAT(error_of(replace(small_swirl_case(), "period = 1.5", "period = 1.5\nproject = true")),
+              HasSubstr("field.project: the projection works on a gridded field"));
+  EXPECT_THAT(error_of(replace(small_swirl_case(), "period = 1.5", "period = 1.5\ngradient_mode = 3")),
+              HasSubstr("field.gradient_mode: only with gradient_amplitude"));
+}
+
+TEST(CaseFile, RemeshNeedsAStepCount) {
+  EXPECT_THAT(error_of(small_swirl_case() + "\n[remesh]\nevery = 0\n"),
+              HasSubstr("remesh.every: expected a number of steps of at least 1"));
+  TempDir dir;
+  const auto c = read_case_file(dir.file("case.toml", small_swirl_case() + "\n[remesh]\nevery = 4\n"));
+  EXPECT_EQ(c.remesh.every, 4u);
+  EXPECT_DOUBLE_EQ(c.remesh.spacing, 0.025);  // the seed spacing
+}

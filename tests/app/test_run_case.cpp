@@ -173,3 +173,37 @@ TEST(RunCase, SampledFieldFollowsTheAnalyticOne) {
   EXPECT_GT(std::abs(sampled.relax), std::abs(analytic.relax));
   EXPECT_LE(std::abs(sampled.relax), 1e-3 * sampled.initial);
 }
+
+TEST(RunCase, RemeshingKeepsTheLedgerClosed) {
+  TempDir dir;
+  const auto s = run_text(dir, replace(small_swirl_case(), "period = 1.5", "period = 1.5\ngradient_amplitude = 0.1\ngradient_mode = 2") +
+                                   "\n[remesh]\nevery = 3\n");
+  EXPECT_NE(s.remesh, 0.0);  // M4' spreads onto nodes beyond the walls, booked here
+  EXPECT_LE(std::abs(s.residual), 1e-12 * s.initial);
+}
+
+TEST(RunCase, ProjectionRemovesTheGradientErrorOfASampledField) {
+  TempDir dir;
+  const std::string sampled = replace(small_swirl_case(), "period = 1.5", "period = 1.5\nsample_shape = [41, 41]");
+  const std::string perturbed = replace(sampled, "period = 1.5", "period = 1.5\ngradient_amplitude = 0.1");
+  const auto floor = run_text(dir, sampled, "floor");
+  const auto before = run_text(dir, perturbed, "a");
+  const auto after = run_text(dir, replace(perturbed, "sample_shape = [41, 41]", "sample_shape = [41, 41]\nproject = true"), "b");
+  // Measured: sampled 0.008252, sampled + gradient 0.02681, projected 0.008252.
+  EXPECT_GT(before.div_rel_rms, 2 * floor.div_rel_rms);
+  // What is left is the divergence of the bilinear interpolant between the grid's nodes,
+  // which no grid projection removes: that of the unperturbed sampled field.
+  EXPECT_LT(after.div_rel_rms, 1.05 * floor.div_rel_rms);
+}
+
+TEST(RunCase, ProjectionOfARectilinearFieldSaysWhy) {
+  TempDir dir;
+  std::array<Axis, 2> axes = {Axis::from_nodes({0, 0.1, 0.3, 0.6, 1.0}), Axis::uniform(0, 1, 5)};
+  const Grid<2> grid(axes);
+  std::vector<double> u(grid.node_count() * 2, 0.0);
+  io::write_grid<2>((dir.path() / "u.vtr").string(), grid, {{"U", &u, 2}});
+  const auto msg = failure_of<ConfigError>(
+      dir, replace(small_swirl_case(), "type = \"analytic\"\nflow = \"swirl\"\nperiod = 1.5",
+                   "type = \"vtk\"\nfile = \"u.vtr\"\nproject = true"));
+  EXPECT_THAT(msg, HasSubstr("field.project: projection: the grid is rectilinear"));
+}

@@ -1,5 +1,5 @@
 // Runge-Kutta stepping of positions and log-volumes (integrator.hpp): measured orders of
-// Euler, RK2 and RK4 on trajectories and on volumes, the exact volume growth of METHOD case 4,
+// Euler, RK2 and RK4 on trajectories and on volumes, the exact volume growth of docs/method.md §6, case 4,
 // the time nodes of the stages, and independence from the thread count.
 #include <gtest/gtest.h>
 #include <omp.h>
@@ -118,7 +118,7 @@ TEST(IntegratorOrder, VolumesConvergeAtTheSchemeOrder) {
   }
 }
 
-// METHOD case 4: u = alpha (x - c) gives V_p(t) = v_p exp(3 alpha t).
+// docs/method.md §6, case 4: u = alpha (x - c) gives V_p(t) = v_p exp(3 alpha t).
 TEST(Integrator, VolumesOnLinearExpansionMatchExponential) {
   const double alpha = 0.4;
   const Vec<3> c{0.5, 0.5, 0.5};

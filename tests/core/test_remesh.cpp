@@ -346,7 +346,7 @@ TEST(Remesh, LedgerClosesInDivergentFieldEveryFiveSteps) {
   }
 }
 
-// METHOD case 1 with remeshing: a Gaussian hill (sigma 0.05 at (0.5, 0.75)) turned once about
+// docs/method.md §6, case 1 with remeshing: a Gaussian hill (sigma 0.05 at (0.5, 0.75)) turned once about
 // the centre of [0,1]^2, RK4, 200 steps, lattice h = 0.01, remeshed every 10 steps (the last
 // remesh is at the last step, so the particles end on the lattice). Measured relative L2
 // error of the node concentrations against the exact (initial) profile: 8.55e-3 (the

@@ -1,6 +1,6 @@
 // The transport step (transport.hpp): the mass ledger closes to round-off at every step with
 // inflow, outflow and relaxation, in 2D and 3D; inflow follows the flux over long runs; a
-// Gaussian hill comes back after one turn of solid-body rotation (METHOD case 1); periodic
+// Gaussian hill comes back after one turn of solid-body rotation (docs/method.md §6, case 1); periodic
 // axes conserve mass; the step report; the same bits at 1 and 2 threads.
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -120,7 +120,7 @@ TEST(Transport, LongRunInflowMatchesFluxAndFillsTheChannel) {
   EXPECT_NEAR(l.in_domain, c * box.measure(), c * A * h);
 }
 
-// METHOD case 1: a Gaussian hill (sigma 0.05 at (0.5, 0.75)) turned once about the centre of
+// docs/method.md §6, case 1: a Gaussian hill (sigma 0.05 at (0.5, 0.75)) turned once about the centre of
 // [0,1]^2 with RK4 (200 steps) on a lattice h = 0.01, reconstructed with M4 at eps = 1.5 h on
 // the 101 x 101 grid. Measured relative L2 error against the exact (initial) profile:
 // plain 0.0225, rsf 0.0197, both the smoothing error already present at t = 0; the

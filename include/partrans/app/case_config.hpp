@@ -4,6 +4,7 @@
 // per dimension. docs/case-file.md documents every key.
 #include <array>
 #include <cstddef>
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -29,6 +30,18 @@ struct FieldConfig {
   // both
   std::string interpolation = "linear";  ///< linear | cubic (gridded fields)
   std::vector<std::string> periodic;     ///< axis names
+  // divergence errors added on purpose, and the projection (applied in this order)
+  double gradient_amplitude = 0;  ///< a of u + a g(t) grad(phi)
+  int gradient_mode = 1;          ///< m of phi
+  double noise = 0;               ///< relative Gaussian noise on a gridded field
+  std::uint64_t noise_seed = 1;
+  std::size_t noise_window = 1;   ///< moving-average window in nodes
+  bool project = false;           ///< Helmholtz-Hodge projection of a gridded field
+};
+
+struct RemeshConfig {
+  std::size_t every = 0;  ///< steps between remeshings (0: never)
+  double spacing = 0;     ///< lattice spacing (default: the seed spacing)
 };
 
 struct ConcentrationConfig {
@@ -94,6 +107,7 @@ struct CaseConfig {
   double ambient_concentration = 0;
   double ambient_spacing = 0;
   TimeConfig time;
+  RemeshConfig remesh;
   ReconstructionConfig reconstruction;
   OutputConfig output;
 };

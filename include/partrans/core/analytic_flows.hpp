@@ -2,8 +2,8 @@
 // Analytic velocity fields with exact derivatives, behind the VelocityField interface so that
 // any case runs on the analytic field or on the same field sampled on a grid.
 //   - SolidBodyRotation (2D; 3D about the z axis), UniformFlow, LinearExpansion: any D
-//   - Swirl: LeVeque's time-reversing swirling deformation on [0,1]^2 (METHOD case 2)
-//   - Deformation3D: Enright's time-reversing deformation on [0,1]^3 (METHOD case 3)
+//   - Swirl: LeVeque's time-reversing swirling deformation on [0,1]^2 (docs/method.md §6, case 2)
+//   - Deformation3D: Enright's time-reversing deformation on [0,1]^3 (docs/method.md §6, case 3)
 //   - ABCFlow: steady Arnold-Beltrami-Childress flow, periodic on [0, 2 pi]^3
 #include <cmath>
 #include <numbers>

@@ -10,6 +10,29 @@
 
 namespace partrans {
 
+/// Targets: the first `count` points of the Halton sequence (bases 2, 3, 5) in a box. Spread
+/// evenly without lying on any grid, so statistics of an interpolant are not biased by
+/// where its derivatives jump (the nodes) or vanish by construction (cell centres).
+template <int D>
+struct HaltonTargets {
+  Box<D> box;
+  std::size_t count = 4096;
+  std::size_t size() const { return count; }
+  Vec<D> point(std::size_t i) const {
+    constexpr unsigned bases[3] = {2, 3, 5};
+    Vec<D> x;
+    for (int a = 0; a < D; ++a) {
+      double f = 1, r = 0;
+      for (std::size_t k = i + 1; k > 0; k /= bases[a]) {
+        f /= bases[a];
+        r += f * double(k % bases[a]);
+      }
+      x[a] = box.lower[a] + r * box.extent(a);
+    }
+    return x;
+  }
+};
+
 struct DivergenceStats {
   double rms_divergence = 0;
   double max_divergence = 0;  ///< max |div u|

@@ -1,6 +1,6 @@
 #pragma once
 // Errors of a reconstructed concentration against the exact one on the same nodes
-// (METHOD section 6), each relative to the exact solution's own norm.
+// (docs/method.md §6), each relative to the exact solution's own norm.
 #include <algorithm>
 #include <cmath>
 #include <vector>

@@ -1,5 +1,5 @@
 #pragma once
-// Inflow through patches of the domain's faces (METHOD section 5). Each patch is covered by
+// Inflow through patches of the domain's faces (docs/method.md §5). Each patch is covered by
 // a regular lattice of emission points of spacing h; behind each point a column of particles
 // of volume (point area) x h moves in with the normal velocity. The k-th particle of a point
 // enters once the column has advanced by (k + 1/2) h, and is placed at the depth it has

@@ -1,5 +1,5 @@
 #pragma once
-// Explicit Runge-Kutta stepping of particle positions and of ln V (METHOD section 2):
+// Explicit Runge-Kutta stepping of particle positions and of ln V (docs/method.md §2):
 //   dx/dt = u(x, t),   d(ln V)/dt = div u(x, t),
 // integrated with the same stages, so volumes are as accurate as trajectories. The schemes
 // offered (Euler, midpoint RK2, classical RK4) have only a sub-diagonal Butcher matrix, so a

@@ -1,6 +1,6 @@
 #pragma once
 // Smoothing functions zeta_eps(x) = eps^-D zeta(x / eps), normalised so that their integral
-// over R^D is 1 in the dimension used (METHOD section 3). Kernels are stateless types:
+// over R^D is 1 in the dimension used (docs/method.md §3). Kernels are stateless types:
 //   Kernel::support             half-width of the support in units of eps
 //   Kernel::value<D>(dx, eps)   zeta_eps at displacement dx
 // Radial kernels use q = |dx| / eps; M4' is a tensor product of its 1D profile.

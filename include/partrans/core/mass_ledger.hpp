@@ -1,5 +1,5 @@
 #pragma once
-// The mass ledger of METHOD section 5. Every change of the tracer mass in the domain is
+// The mass ledger of docs/method.md §5. Every change of the tracer mass in the domain is
 // booked in one account, with compensated sums, so that
 //   initial + injected - outflow + relax + remesh - in_domain
 // closes to round-off at every step.
@@ -33,7 +33,7 @@ struct MassLedger {
   double initial = 0;    ///< mass seeded at t = 0
   CompensatedSum injected;  ///< through inflow patches
   CompensatedSum outflow;   ///< removed with particles leaving the domain
-  CompensatedSum relax;     ///< changed by the weight relaxation (METHOD section 3)
+  CompensatedSum relax;     ///< changed by the weight relaxation (docs/method.md §3)
   CompensatedSum remesh;    ///< changed by remeshing
   double in_domain = 0;  ///< sum of the weights of the particles present
 

@@ -1,6 +1,6 @@
 #pragma once
 // Divergence errors added to a field on purpose, reproducibly, to measure what each
-// correction fixes (METHOD section 6, case 5):
+// correction fixes (docs/method.md §6, case 5):
 //   - GradientPerturbation: u_h = u + a g(t) grad(phi) with a known phi (analytic, so its
 //     divergence a g lap(phi) is known exactly);
 //   - add_noise: Gaussian noise of a given size relative to each snapshot's RMS speed,

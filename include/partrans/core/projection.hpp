@@ -1,6 +1,6 @@
 #pragma once
 // Projection of a gridded velocity field onto a discretely divergence-free one before
-// transport (Helmholtz-Hodge, METHOD.md §3): solve Div Grad φ = Div u with ∂φ/∂n = 0 on the
+// transport (Helmholtz-Hodge, docs/method.md §3): solve Div Grad φ = Div u with ∂φ/∂n = 0 on the
 // grid's boundary and replace u by u − Grad φ. Uniform grids with walls on every axis; the
 // Poisson problem is solved exactly (not iteratively) with cosine transforms by FFTW, which
 // stays inside src/core/projection.cpp (library partrans_projection).
@@ -42,7 +42,7 @@
 // "hourglass" modes (u_x = (−1)^(i+j) on a 2D grid, for instance) have Div = 0 and are kept. The
 // interpolant of the projected field has zero divergence at every cell centre, but inside the
 // cells its divergence still varies linearly (2D) or bilinearly (3D) about the centre: the
-// interpolant the particles move in is not exactly divergence-free (METHOD.md §3), and with
+// interpolant the particles move in is not exactly divergence-free (docs/method.md §3), and with
 // cubic interpolation not even at the centres. The projection removes the irrotational part of
 // the error only; it is O(h²) on smooth solenoidal data (tests/core/test_projection.cpp
 // measures all of this).

@@ -1,5 +1,5 @@
 #pragma once
-// From particles to a concentration field (METHOD section 3), at any set of target points
+// From particles to a concentration field (docs/method.md §3), at any set of target points
 // (the nodes of an output grid, or probes). Gathered per target point in a fixed particle
 // order: the result is the same for any number of threads.
 //

@@ -1,5 +1,5 @@
 #pragma once
-// The weight correction from the volume evolution (METHOD section 3, "relax"): each step
+// The weight correction from the volume evolution (docs/method.md §3, "relax"): each step
 //   Gamma_p <- Gamma_p + f (c_p V_p - Gamma_p),  f in [0, 1],
 // so that with f = 1 the carried concentration c_p stays constant along paths, as it does in
 // an incompressible flow. The total change of mass is returned for the ledger.

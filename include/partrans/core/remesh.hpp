@@ -1,5 +1,5 @@
 #pragma once
-// Remeshing (METHOD section 3): spread the particle weights onto the particle lattice with
+// Remeshing (docs/method.md §3): spread the particle weights onto the particle lattice with
 // the M4' kernel and restart from regular particles, one per lattice node that received a
 // contribution, with V_p = v_p = h^D. M4' is a partition of unity on the lattice and
 // reproduces polynomials up to degree 2, so mass, centre of mass and second moments are kept

@@ -1,5 +1,5 @@
 #pragma once
-// Initial particles on a lattice (METHOD section 5): one particle at the centre of each cell
+// Initial particles on a lattice (docs/method.md §5): one particle at the centre of each cell
 // of a regular lattice over a box, carrying the initial concentration sampled there.
 #include <array>
 #include <cmath>

@@ -20,7 +20,7 @@ namespace partrans {
 struct TransportOptions {
   TimeScheme scheme = TimeScheme::rk4;
   Method method = Method::plain;
-  double relax_factor = 1.0;  ///< f of METHOD section 3, used by relax and rsf+relax
+  double relax_factor = 1.0;  ///< f of docs/method.md §3, used by relax and rsf+relax
   /// Remesh after every `remesh_every`-th step (steps n = remesh_every, 2 remesh_every, ...
   /// counted from 1 at the first call of `step`); 0: never.
   std::size_t remesh_every = 0;
