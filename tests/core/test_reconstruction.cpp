@@ -262,3 +262,42 @@ TEST(Reconstruction, RejectsNonPositiveEpsilon) {
     EXPECT_THAT(e.what(), ::testing::HasSubstr("reconstruct: epsilon must be positive"));
   }
 }
+
+// The reconstruction's own error on a smooth field, with eps a fixed multiple (1.5) of the
+// lattice spacing h. `rsf` converges at second order (the kernels' nonzero second moment).
+// `plain` does until it meets a floor that does not shrink with h: on a lattice, the sum
+// h^2 sum_p zeta_eps(x - x_p) is not exactly 1 for a fixed eps / h (M4: 0.4 % off), and
+// `rsf` divides exactly that out.
+TEST(Reconstruction, RsfIsSecondOrderPlainStopsAtTheLatticeSumFloor) {
+  const Box<2> box{{0, 0}, {1, 1}};
+  const Profile<2> hill{ProfileShape::gaussian, {0.5, 0.45}, 0.1, 1.0};
+  std::vector<Vec<2>> probes;
+  for (int i = 0; i <= 20; ++i)
+    for (int j = 0; j <= 20; ++j) probes.push_back({0.25 + 0.025 * i, 0.2 + 0.025 * j});
+  for (KernelType kernel : {KernelType::m4, KernelType::wendland_c2, KernelType::gaussian}) {
+    double e_plain[3], e_rsf[3], floor = 0;
+    for (int k = 0; k < 3; ++k) {
+      const double h = 1.0 / (25 << k);
+      ParticleStore<2> ps;
+      seed_lattice<2>(ps, box, h, hill);
+      ReconstructionOptions ro;
+      ro.kernel = kernel;
+      ro.epsilon = 1.5 * h;
+      for (Method method : {Method::plain, Method::rsf}) {
+        ro.method = method;
+        const auto rec = reconstruct<2>(ps, PointTargets<2>{probes}, ro);
+        double e = 0;
+        for (std::size_t i = 0; i < probes.size(); ++i) e = std::max(e, std::abs(rec.concentration[i] - hill(probes[i])));
+        (method == Method::plain ? e_plain : e_rsf)[k] = e;
+        if (method == Method::plain && k == 2)
+          for (double d : rec.density) floor = std::max(floor, std::abs(d - 1));  // the lattice sum
+      }
+    }
+    EXPECT_GT(std::log2(e_rsf[0] / e_rsf[1]), 1.8) << int(kernel);
+    EXPECT_GT(std::log2(e_rsf[1] / e_rsf[2]), 1.8) << int(kernel);
+    EXPECT_GT(std::log2(e_plain[0] / e_plain[1]), 1.5) << int(kernel);
+    // At the finest spacing plain's error is the smoothing error plus at most the floor.
+    EXPECT_LT(e_plain[2], e_rsf[2] + floor * 1.0 + 1e-12) << int(kernel);
+    EXPECT_GT(e_plain[2], e_rsf[2]) << int(kernel);
+  }
+}
