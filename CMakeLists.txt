@@ -53,3 +53,9 @@ include(GNUInstallDirs)
 install(DIRECTORY include/partrans/core DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/partrans)
 install(TARGETS partrans_core EXPORT partransTargets)
 install(EXPORT partransTargets NAMESPACE partrans:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/partrans)
+include(CMakePackageConfigHelpers)
+configure_package_config_file(cmake/partransConfig.cmake.in ${PROJECT_BINARY_DIR}/partransConfig.cmake
+  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/partrans)
+write_basic_package_version_file(${PROJECT_BINARY_DIR}/partransConfigVersion.cmake COMPATIBILITY SameMinorVersion)
+install(FILES ${PROJECT_BINARY_DIR}/partransConfig.cmake ${PROJECT_BINARY_DIR}/partransConfigVersion.cmake
+  DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/partrans)

@@ -14,3 +14,7 @@ endfunction()
 add_subdirectory(core)
 add_subdirectory(io)
 add_subdirectory(app)
+
+# find_package(partrans) works for another project (installs into the build tree first).
+add_test(NAME find_package COMMAND ${CMAKE_COMMAND} -DBINARY_DIR=${PROJECT_BINARY_DIR}
+         -DSOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}/find_package -P ${CMAKE_CURRENT_SOURCE_DIR}/find_package/run.cmake)

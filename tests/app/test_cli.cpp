@@ -1,7 +1,11 @@
 // The command line as a user runs it: exit statuses, messages, and no output on bad input.
+#include <algorithm>
 #include <array>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
+#include <map>
+#include <sstream>
 #include <string>
 #include <sys/wait.h>
 
@@ -84,4 +88,35 @@ TEST(Cli, BadInputGivesOneMessageStatus2AndNoOutput) {
     EXPECT_EQ(std::count(r.output.begin(), r.output.end(), '\n'), 1) << r.output;
     EXPECT_FALSE(fs::exists(out));
   }
+}
+
+TEST(Cli, VerifyQuickWritesTheTableAndShowsTheOrdering) {
+  TempDir dir;
+  const auto out = dir.path() / "verify";
+  const auto r = partrans_cli("verify --quick --no-plots --out " + out.string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  std::ifstream csv(out / "accuracy.csv");
+  std::string header;
+  std::getline(csv, header);
+  EXPECT_EQ(header, "case,perturbation,amplitude,div_rel_rms,method,resolution,time,l1,l2,linf,mass_error,peak_ratio,seconds");
+  // Relative L2 at T/2 on the swirl with the gradient error, finest quick resolution.
+  std::map<std::string, double> l2;
+  std::string line;
+  std::size_t rows = 0;
+  while (std::getline(csv, line)) {
+    ++rows;
+    std::vector<std::string> f;
+    std::stringstream ss(line);
+    for (std::string cell; std::getline(ss, cell, ',');) f.push_back(cell);
+    ASSERT_EQ(f.size(), 13u) << line;
+    if (f[0] == "swirl" && f[1] == "gradient" && f[5] == "128" && f[6] == "0.75") l2[f[4]] = std::stod(f[8]);
+  }
+  EXPECT_GT(rows, 100u);
+  ASSERT_EQ(l2.size(), 6u);  // plain, rsf, relax, rsf+relax, remesh, remesh+relax
+  // Measured: plain 0.214, relax 0.142, rsf 0.137, remesh 0.211, remesh+relax 0.140.
+  EXPECT_LT(l2["relax"], 0.75 * l2["plain"]);
+  EXPECT_LT(l2["rsf"], 0.75 * l2["plain"]);
+  EXPECT_LT(l2["remesh+relax"], 0.75 * l2["remesh"]);
+  EXPECT_TRUE(fs::exists(out / "summary.md"));
+  EXPECT_TRUE(fs::exists(out / "map_swirl_relax.vti"));
 }
