@@ -8,7 +8,10 @@ function(partrans_test name)
   target_compile_definitions(${name} PRIVATE
     PARTRANS_SOURCE_DIR="${PROJECT_SOURCE_DIR}" PARTRANS_BINARY_DIR="${PROJECT_BINARY_DIR}")
   set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/tests)
-  gtest_discover_tests(${name} TEST_PREFIX "${name}." WORKING_DIRECTORY ${PROJECT_BINARY_DIR} DISCOVERY_TIMEOUT 60)
+  # Tests run two at a time (ctest -j2) on two cores: threads that sleep at barriers instead
+  # of spinning keep the oversubscribed runs from crawling.
+  gtest_discover_tests(${name} TEST_PREFIX "${name}." WORKING_DIRECTORY ${PROJECT_BINARY_DIR} DISCOVERY_TIMEOUT 60
+                       PROPERTIES ENVIRONMENT "OMP_WAIT_POLICY=PASSIVE")
 endfunction()
 
 add_subdirectory(core)
