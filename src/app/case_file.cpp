@@ -62,6 +62,7 @@ void read_field(const TableReader& t, CaseConfig& c, const fs::path& base) {
         throw t.error("times", fmt::format("expected one time per file ({} files, {} times)", f.files.size(), f.times.size()));
     }
     f.array = t.string("array", "U");
+    f.invalid = t.choice("invalid", {"error", "remove", "fill"}, "error");
     return;
   }
   const bool gridded = t.has("sample_shape");
@@ -70,7 +71,7 @@ void read_field(const TableReader& t, CaseConfig& c, const fs::path& base) {
   if (f.project && !gridded)
     throw t.error("project", "the projection works on a gridded field, and an analytic flow is exactly "
                              "divergence-free already: give sample_shape (or use type = \"vtk\")");
-  for (const char* key : {"file", "files", "times", "array"})
+  for (const char* key : {"file", "files", "times", "array", "invalid"})
     if (t.has(key)) throw t.error(key, "only for field.type = \"vtk\"");
   f.flow = t.choice("flow", kFlows);
   const int fd = flow_dimension(f.flow);
@@ -181,7 +182,7 @@ CaseConfig read_case_file(const std::string& path) {
   read_field(TableReader(*field_table, path, "field",
                          {"type", "flow", "lower", "upper", "period", "omega", "center", "velocity", "alpha", "abc",
                           "sample_shape", "sample_snapshots", "file", "files", "times", "array", "interpolation",
-                          "periodic", "gradient_amplitude", "gradient_mode", "noise", "noise_seed", "noise_window",
+                          "periodic", "invalid", "gradient_amplitude", "gradient_mode", "noise", "noise_seed", "noise_window",
                           "project"}),
              c, base);
 

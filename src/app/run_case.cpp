@@ -16,6 +16,7 @@
 #include "partrans/core/analytic_flows.hpp"
 #include "partrans/core/grid_field.hpp"
 #include "partrans/core/diagnostics.hpp"
+#include "partrans/core/invalid_data.hpp"
 #include "partrans/core/perturbations.hpp"
 #include "partrans/core/profiles.hpp"
 #include "partrans/core/projection.hpp"
@@ -92,11 +93,16 @@ struct FieldStack {
   const GridVelocityField<D>* gridded() const { return dynamic_cast<const GridVelocityField<D>*>(layers.back().get()); }
 };
 
+/// Velocity from .vti/.vtr snapshots. Nodes with a non-finite component in any snapshot
+/// have no data: an error naming the file and node (field.invalid = "error"), or masked so
+/// that particles reaching them are removed ("remove"), or filled from their neighbours
+/// ("fill", invalid_data.hpp).
 template <int D>
 std::unique_ptr<VelocityField<D>> read_vtk_field(const CaseConfig& c, Interpolation order) {
   const FieldConfig& f = c.field;
   std::vector<Snapshot> snaps;
   std::optional<Grid<D>> grid;
+  ValidityMask valid;
   for (std::size_t k = 0; k < f.files.size(); ++k) {
     if (io::vtk_grid_dimension(f.files[k]) != D)
       throw InputError(fmt::format("{}: the grid is {}D but the case {} has case.dimension = {}", f.files[k],
@@ -104,13 +110,20 @@ std::unique_ptr<VelocityField<D>> read_vtk_field(const CaseConfig& c, Interpolat
     auto data = io::read_vtk_grid<D>(f.files[k], f.array, D);
     if (grid && data.grid.shape() != grid->shape())
       throw InputError(fmt::format("{}: grid differs from the first snapshot's ({})", f.files[k], f.files[0]));
-    if (!grid) grid = data.grid;
-    // Non-finite values are reported with the name of the file that holds them.
-    GridVelocityField<D>(data.grid, {Snapshot{0, data.values}}, order, {}, f.files[k] + " (array '" + f.array + "')");
+    if (!grid) grid = data.grid, valid.assign(data.grid.node_count(), 1);
+    if (f.invalid == "error")  // reports the first non-finite value with its file and node
+      GridVelocityField<D>(data.grid, {Snapshot{0, data.values}}, order, {}, f.files[k] + " (array '" + f.array + "')");
+    for (std::size_t v = 0; v < data.values.size(); ++v)
+      if (!std::isfinite(data.values[v])) valid[v / D] = 0;
     snaps.push_back({f.times[k], std::move(data.values)});
   }
-  return std::make_unique<GridVelocityField<D>>(*grid, std::move(snaps), order, periodic_axes<D>(f),
-                                                f.files.size() == 1 ? f.files[0] : f.files[0] + " ...");
+  const std::string origin = f.files.size() == 1 ? f.files[0] : f.files[0] + " ...";
+  if (f.invalid == "fill" && std::count(valid.begin(), valid.end(), 0) > 0) {
+    fill_invalid<D>(*grid, snaps, valid, origin);
+    valid.clear();
+  }
+  return std::make_unique<GridVelocityField<D>>(*grid, std::move(snaps), order, periodic_axes<D>(f), origin,
+                                                f.invalid == "remove" ? valid : ValidityMask{});
 }
 
 template <int D>
@@ -330,7 +343,7 @@ RunSummary run(const CaseConfig& c, const RunOptions& options) {
 
   io::PvdCollection particle_series, field_series;
   std::string ledger_csv =
-      "step,time,particles,removed,emitted,initial,injected,outflow,relax,remesh,in_domain,residual,"
+      "step,time,particles,removed,emitted,initial,injected,outflow,invalid,relax,remesh,in_domain,residual,"
       "min_volume_ratio,max_volume_ratio,wall_seconds\n";
   std::string probe_csv;
   if (!probes.empty()) {
@@ -372,9 +385,9 @@ RunSummary run(const CaseConfig& c, const RunOptions& options) {
   Progress progress(steps, !options.quiet);
   auto ledger_row = [&](std::size_t step, double t, const StepReport& r) {
     const MassLedger& l = transport.ledger();
-    ledger_csv += fmt::format("{},{:.17g},{},{},{},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.6e},{:.17g},{:.17g},{:.3f}\n",
+    ledger_csv += fmt::format("{},{:.17g},{},{},{},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.6e},{:.17g},{:.17g},{:.3f}\n",
                               step, t, transport.particles().size(), r.removed, r.injected, l.initial,
-                              l.injected.value(), l.outflow.value(), l.relax.value(), l.remesh.value(), l.in_domain,
+                              l.injected.value(), l.outflow.value(), l.invalid.value(), l.relax.value(), l.remesh.value(), l.in_domain,
                               l.residual(), r.min_volume_ratio, r.max_volume_ratio, progress.seconds());
   };
   ledger_row(0, c.time.start, StepReport{});
@@ -401,6 +414,7 @@ RunSummary run(const CaseConfig& c, const RunOptions& options) {
   summary.initial = l.initial;
   summary.injected = l.injected.value();
   summary.outflow = l.outflow.value();
+  summary.invalid = l.invalid.value();
   summary.relax = l.relax.value();
   summary.remesh = l.remesh.value();
   summary.in_domain = l.in_domain;
@@ -411,11 +425,11 @@ RunSummary run(const CaseConfig& c, const RunOptions& options) {
                field->describe(), steps, dt, summary.particles, progress.seconds());
     fmt::print("field divergence at t = {:g}: h rms(div u) / rms(|u|) = {:.3e} over the output box (h its spacing)\n", c.time.start, div_rel);
     fmt::print("mass ledger (tracer units):\n");
-    fmt::print("  initial     {:+.12e}\n  injected    {:+.12e}\n  outflow     {:+.12e}\n", summary.initial,
-               summary.injected, summary.outflow);
+    fmt::print("  initial     {:+.12e}\n  injected    {:+.12e}\n  outflow     {:+.12e}\n  no data     {:+.12e}\n",
+               summary.initial, summary.injected, summary.outflow, summary.invalid);
     fmt::print("  relax       {:+.12e}\n  remesh      {:+.12e}\n  in domain   {:+.12e}\n", summary.relax,
                summary.remesh, summary.in_domain);
-    fmt::print("  residual    {:+.3e}  (initial + injected - outflow + relax + remesh - in domain)\n", summary.residual);
+    fmt::print("  residual    {:+.3e}  (initial + injected - outflow - no data + relax + remesh - in domain)\n", summary.residual);
     fmt::print("outputs in {}/\n", summary.output);
   }
   return summary;

@@ -207,3 +207,27 @@ TEST(RunCase, ProjectionOfARectilinearFieldSaysWhy) {
                    "type = \"vtk\"\nfile = \"u.vtr\"\nproject = true"));
   EXPECT_THAT(msg, HasSubstr("field.project: projection: the grid is rectilinear"));
 }
+
+TEST(RunCase, InvalidVectorsRemovedOrFilledAsTheCaseSays) {
+  TempDir dir;
+  const Grid<2> grid = Grid<2>::uniform({{0, 0}, {1, 1}}, {11, 11});
+  std::vector<double> u(grid.node_count() * 2, 0.0);
+  for (std::size_t k = 0; k < grid.node_count(); ++k) {
+    u[2 * k] = 5.0;
+    if (grid.multi_index(k)[0] == 7) u[2 * k] = std::numeric_limits<double>::quiet_NaN();  // no data at x = 0.7
+  }
+  io::write_grid<2>((dir.path() / "u.vti").string(), grid, {{"U", &u, 2}});
+  const std::string base =
+      replace(small_swirl_case(), "type = \"analytic\"\nflow = \"swirl\"\nperiod = 1.5", "type = \"vtk\"\nfile = \"u.vti\"");
+  // remove: the bell (centre x = 0.5) runs into the column without data at x = 0.7.
+  const auto removed = run_text(dir, replace(base, "file = \"u.vti\"", "file = \"u.vti\"\ninvalid = \"remove\""), "r");
+  EXPECT_GT(removed.invalid, 0.3 * removed.initial);
+  EXPECT_EQ(removed.outflow, 0.0);
+  EXPECT_LE(std::abs(removed.residual), 1e-12 * removed.initial);
+  // fill: the column gets its neighbours' 5.0 and the bell moves on as in a uniform flow.
+  const auto filled = run_text(dir, replace(base, "file = \"u.vti\"", "file = \"u.vti\"\ninvalid = \"fill\""), "f");
+  EXPECT_EQ(filled.invalid, 0.0);
+  EXPECT_NEAR(filled.outflow, 0.5 * filled.initial, 0.05 * filled.initial);
+  // error (the default) names the file and the node.
+  EXPECT_THAT(failure_of<InputError>(dir, base), HasSubstr("non-finite velocity (component x) in snapshot 0 at node 7"));
+}

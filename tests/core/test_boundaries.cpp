@@ -35,16 +35,18 @@ TEST(ApplyBoundaries, RemovalIsBookedAsOutflow) {
   const Vec<3> pts[] = {{0.5, 0.5, 0.5}, {1.0, 0.0, 0.5}, {1.01, 0.5, 0.5}, {0.5, -1e-12, 0.5},
                         {0.2, 0.3, 7},   {0.1, 0.9, 0.9}, {std::nan(""), 0.5, 0.5}};
   const bool inside[] = {true, true, false, false, false, true, false};
-  double removed_mass = 0;
+  double removed_mass = 0, nan_mass = 0;
   for (int k = 0; k < 7; ++k) {
     ps.add(pts[k], 0.01 * (k + 1), 2.0 + k);
-    if (!inside[k]) removed_mass += ps.weight.back();
+    if (k == 6) nan_mass = ps.weight.back();  // no data there: booked as invalid, not outflow
+    else if (!inside[k]) removed_mass += ps.weight.back();
   }
   MassLedger ledger;
   ledger.outflow.add(0.125);  // accumulates across steps
   std::vector<char> keep;
   EXPECT_EQ(apply_boundaries<3>(ps, box, {false, false, false}, ledger, keep), 4u);
   EXPECT_NEAR(ledger.outflow.value(), 0.125 + removed_mass, 1e-16);
+  EXPECT_NEAR(ledger.invalid.value(), nan_mass, 1e-16);
   ASSERT_EQ(ps.size(), 3u);
   EXPECT_EQ(ps.id, (std::vector<std::uint64_t>{0, 1, 5}));  // order kept
   EXPECT_EQ(ps.point(1), pts[1]);

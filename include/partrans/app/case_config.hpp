@@ -27,6 +27,7 @@ struct FieldConfig {
   std::vector<std::string> files;  ///< absolute paths, one per snapshot
   std::vector<double> times;       ///< one per file (a single file is steady)
   std::string array = "U";
+  std::string invalid = "error";  ///< nodes without data: error | remove | fill
   // both
   std::string interpolation = "linear";  ///< linear | cubic (gridded fields)
   std::vector<std::string> periodic;     ///< axis names

@@ -30,7 +30,7 @@ struct RunSummary {
   double dt = 0;                     ///< the step used (end - start divided evenly)
   std::size_t particles = 0;         ///< at the end
   double div_rel_rms = 0;            ///< h rms(div u) / rms(|u|) over the output box at the start
-  double initial = 0, injected = 0, outflow = 0, relax = 0, remesh = 0, in_domain = 0, residual = 0;
+  double initial = 0, injected = 0, outflow = 0, invalid = 0, relax = 0, remesh = 0, in_domain = 0, residual = 0;
 };
 
 /// Builds the field, particles and sources of `config`, checks them (InputError/ConfigError

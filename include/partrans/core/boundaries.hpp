@@ -1,6 +1,8 @@
 #pragma once
 // Domain boundaries after a step: periodic axes wrap positions back into the domain; on the
 // other axes particles outside the domain are removed and their mass booked as outflow.
+// A particle whose position or volume is not finite met a region without data (a field
+// gives NaN there, grid_field.hpp): it is removed and its mass booked as `invalid`.
 #include <cmath>
 #include <type_traits>
 #include <vector>
@@ -29,7 +31,13 @@ std::size_t apply_boundaries(ParticleStore<D>& particles, const Box<D>& domain,
         keep[p] = 0;
       }
     }
-    if (!keep[p]) {
+    bool finite = std::isfinite(particles.log_volume[p]);
+    for (int a = 0; a < D; ++a) finite = finite && std::isfinite(particles.position[a][p]);
+    if (!finite) {
+      keep[p] = 0;
+      ledger.invalid.add(particles.weight[p]);
+      ++removed;
+    } else if (!keep[p]) {
       ledger.outflow.add(particles.weight[p]);
       ++removed;
     }

@@ -2,6 +2,7 @@
 // A velocity field given at the nodes of a structured grid, steady (one snapshot) or as a
 // sequence of snapshots with times, linear in time between them.
 #include <algorithm>
+#include <limits>
 #include <memory>
 #include <string>
 #include <utility>
@@ -22,16 +23,29 @@ struct Snapshot {
   std::vector<double> values;
 };
 
+/// Per node: 1 where the field has data, 0 where it has none (a PIV vector rejected by its
+/// status, a fill value, a point outside the source mesh). Empty: valid everywhere.
+using ValidityMask = std::vector<unsigned char>;
+
 template <int D>
 class GridVelocityField : public PointwiseField<D, GridVelocityField<D>> {
 public:
   /// Snapshots must have strictly increasing times, the grid's node count times D values
-  /// each, and finite values. `origin` names the data in error messages (a file name).
+  /// each, and finite values at every valid node. `valid` (one entry per node, shared by all
+  /// snapshots; empty: all valid) marks nodes without data: their values are ignored, and a
+  /// point whose interpolation stencil gives weight to one of them gets NaN velocity and
+  /// divergence, so that the transport removes it into the ledger's `invalid` account instead
+  /// of moving it with made-up values. `origin` names the data in messages (a file name).
   GridVelocityField(Grid<D> grid, std::vector<Snapshot> snapshots, Interpolation order,
-                    std::array<bool, D> periodic = {}, std::string origin = "grid field")
+                    std::array<bool, D> periodic = {}, std::string origin = "grid field",
+                    ValidityMask valid = {})
       : grid_(std::move(grid)), snapshots_(std::move(snapshots)), order_(order),
-        periodic_(periodic), origin_(std::move(origin)) {
+        periodic_(periodic), origin_(std::move(origin)), valid_(std::move(valid)) {
     PARTRANS_REQUIRE(!snapshots_.empty(), InputError, origin_ + ": no velocity snapshot");
+    PARTRANS_REQUIRE(valid_.empty() || valid_.size() == grid_.node_count(), InputError,
+                     fmt::format("{}: validity mask has {} entries, expected {} (one per node)", origin_,
+                                 valid_.size(), grid_.node_count()));
+    if (std::all_of(valid_.begin(), valid_.end(), [](unsigned char v) { return v != 0; })) valid_.clear();
     const std::size_t expected = grid_.node_count() * D;
     for (std::size_t s = 0; s < snapshots_.size(); ++s) {
       const auto& snap = snapshots_[s];
@@ -43,7 +57,11 @@ public:
                          fmt::format("{}: snapshot times must increase (snapshot {} at t = {} "
                                      "follows t = {})",
                                      origin_, s, snap.time, snapshots_[s - 1].time));
-      for (std::size_t k = 0; k < snap.values.size(); ++k)
+      for (std::size_t k = 0; k < snap.values.size(); ++k) {
+        if (!valid_.empty() && !valid_[k / D]) {
+          snapshots_[s].values[k] = 0;  // never used: stencils touching it give NaN
+          continue;
+        }
         if (!std::isfinite(snap.values[k])) {
           const auto x = grid_.node(k / D);
           std::string where;
@@ -53,6 +71,7 @@ public:
               "expected finite values everywhere",
               origin_, axis_name(int(k % D)), s, k / D, where));
         }
+      }
     }
   }
 
@@ -63,6 +82,8 @@ public:
   Interpolation order() const { return order_; }
   /// What the data is, for messages: a file name or a description.
   const std::string& origin() const { return origin_; }
+  /// Per node validity; empty when every node is valid.
+  const ValidityMask& validity() const { return valid_; }
 
   std::string describe() const override {
     std::string shape;
@@ -91,15 +112,41 @@ public:
     if (order_ == Interpolation::linear) {
       std::array<Stencil<2>, D> st;
       for (int a = 0; a < D; ++a) st[a] = linear_stencil(grid_.axis(a), xw[a]);
+      if (!valid_.empty() && touches_invalid(st)) return no_data(u, grad);
       blend(st, s0, w1, u, grad);
     } else {
       std::array<Stencil<4>, D> st;
       for (int a = 0; a < D; ++a) st[a] = cubic_stencil(grid_.axis(a), xw[a], periodic_[a]);
+      if (!valid_.empty() && touches_invalid(st)) return no_data(u, grad);
       blend(st, s0, w1, u, grad);
     }
   }
 
 private:
+  /// True when a node with nonzero value or derivative weight in the stencil has no data.
+  template <int W>
+  bool touches_invalid(const std::array<Stencil<W>, D>& st) const {
+    constexpr int combos = D == 1 ? W : D == 2 ? W * W : W * W * W;
+    for (int m = 0; m < combos; ++m) {
+      int rest = m;
+      std::size_t idx = 0;
+      bool weighted = true;
+      std::array<int, D> digit;
+      for (int a = 0; a < D; ++a) digit[a] = rest % W, rest /= W;
+      for (int a = D - 1; a >= 0; --a) {
+        idx = idx * grid_.shape(a) + st[a].node[digit[a]];
+        if (st[a].w[digit[a]] == 0 && st[a].dw[digit[a]] == 0) weighted = false;
+      }
+      if (weighted && !valid_[idx]) return true;
+    }
+    return false;
+  }
+  static void no_data(Vec<D>& u, double* grad) {
+    u.fill(std::numeric_limits<double>::quiet_NaN());
+    if (grad)
+      for (int k = 0; k < D * D; ++k) grad[k] = std::numeric_limits<double>::quiet_NaN();
+  }
+
   Vec<D> wrapped(Vec<D> x) const {
     for (int a = 0; a < D; ++a)
       if (periodic_[a]) {
@@ -129,6 +176,7 @@ private:
   Interpolation order_;
   std::array<bool, D> periodic_;
   std::string origin_;
+  ValidityMask valid_;
 };
 
 /// Samples any field at the nodes of `grid` at the given times.

@@ -1,7 +1,7 @@
 #pragma once
 // The mass ledger of docs/method.md §5. Every change of the tracer mass in the domain is
 // booked in one account, with compensated sums, so that
-//   initial + injected - outflow + relax + remesh - in_domain
+//   initial + injected - outflow - invalid + relax + remesh - in_domain
 // closes to round-off at every step.
 #include <cmath>
 #include <vector>
@@ -33,16 +33,18 @@ struct MassLedger {
   double initial = 0;    ///< mass seeded at t = 0
   CompensatedSum injected;  ///< through inflow patches
   CompensatedSum outflow;   ///< removed with particles leaving the domain
+  CompensatedSum invalid;   ///< removed with particles that reached a region without data
   CompensatedSum relax;     ///< changed by the weight relaxation (docs/method.md §3)
   CompensatedSum remesh;    ///< changed by remeshing
   double in_domain = 0;  ///< sum of the weights of the particles present
 
-  /// initial + injected - outflow + relax + remesh - in_domain; zero up to round-off.
+  /// initial + injected - outflow - invalid + relax + remesh - in_domain; zero up to round-off.
   double residual() const {
     CompensatedSum s;
     s.add(initial);
     s.add(injected.value());
     s.add(-outflow.value());
+    s.add(-invalid.value());
     s.add(relax.value());
     s.add(remesh.value());
     s.add(-in_domain);
@@ -50,7 +52,7 @@ struct MassLedger {
   }
   /// Largest account, the scale for judging the residual.
   double scale() const {
-    return std::max({std::abs(initial), std::abs(injected.value()), std::abs(outflow.value()),
+    return std::max({std::abs(initial), std::abs(injected.value()), std::abs(outflow.value()), std::abs(invalid.value()),
                      std::abs(relax.value()), std::abs(remesh.value()), std::abs(in_domain)});
   }
 };
