@@ -108,3 +108,29 @@ TEST(Diagnostics, RelativeDivergenceOfALinearExpansion) {
   EXPECT_NEAR(s.rms_speed, rms_speed, 1e-14);
   EXPECT_NEAR(s.relative_rms, 0.05 * 1.0 / rms_speed, 1e-14);
 }
+
+TEST(Diagnostics, CellDiagnosticsOfAFieldWithKnownDivergenceAndVorticity) {
+  // u = (a x - w y, w x + b y): div = a + b, vorticity = 2 w, exact for the bilinear
+  // interpolant of the sampled field (it is linear).
+  const Box<2> box{{0, 0}, {2, 1}};
+  const Grid<2> grid = Grid<2>::uniform(box, {21, 11});
+  Snapshot s{0.0, std::vector<double>(grid.node_count() * 2)};
+  const double a = 0.3, b = -0.1, w = 0.7;
+  for (std::size_t k = 0; k < grid.node_count(); ++k) {
+    const auto x = grid.node(k);
+    s.values[2 * k] = 1 + a * x[0] - w * x[1];
+    s.values[2 * k + 1] = w * x[0] + b * x[1];
+  }
+  ValidityMask valid(grid.node_count(), 1);
+  valid[grid.linear_index({4, 4})] = 0;
+  const GridVelocityField<2> f(grid, {s}, Interpolation::linear, {}, "linear", valid);
+  const auto d = cell_diagnostics<2>(f, 0.0);
+  EXPECT_EQ(d.centres.node_count(), 20u * 10u);
+  const auto sum = summarise(d, 0.1);
+  EXPECT_EQ(sum.valid_cells, 200u - 4u);  // the four cells around the invalid node
+  EXPECT_NEAR(sum.rms_divergence, a + b, 1e-13);
+  EXPECT_NEAR(sum.max_divergence, a + b, 1e-13);
+  EXPECT_NEAR(sum.rms_vorticity, 2 * w, 1e-13);
+  EXPECT_NEAR(sum.vorticity_rms_ratio, (a + b) / (2 * w), 1e-13);
+  EXPECT_NEAR(sum.relative_rms, 0.1 * (a + b) / sum.rms_speed, 1e-13);
+}
