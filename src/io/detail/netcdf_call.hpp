@@ -36,7 +36,6 @@ struct NcDimension {
   int id = -1;
   std::string name;
   std::size_t length = 0;
-  bool unlimited = false;
 };
 
 /// An attribute's type and number of values (characters for text).
@@ -72,16 +71,16 @@ public:
   // --- inquiry ---------------------------------------------------------------------------
   /// Every variable of the root group, in the file's order.
   std::vector<NcVariable> variables() const;
-  /// The variable called `name`, if any.
-  std::optional<NcVariable> find_variable(const std::string& name) const;
   NcDimension dimension(int id) const;
   /// Attribute `name` of `variable`, if it has one.
   std::optional<NcAttribute> find_attribute(const NcVariable& variable, const std::string& name) const;
-  /// A text attribute (NC_CHAR or NC_STRING), trailing NULs and blanks removed; IoError
-  /// naming the attribute when it is numeric.
-  std::string text_attribute(const NcVariable& variable, const std::string& name) const;
-  /// A numeric attribute's values, converted to double.
-  std::vector<double> numeric_attribute(const NcVariable& variable, const std::string& name) const;
+  /// A text attribute (NC_CHAR, or NC_STRING with several strings joined by blanks),
+  /// trailing NULs and blanks removed; nullopt when absent, IoError naming the attribute
+  /// when it is numeric.
+  std::optional<std::string> text_attribute(const NcVariable& variable, const std::string& name) const;
+  /// A numeric attribute's values, converted to double; nullopt when absent, IoError naming
+  /// the attribute when it is text.
+  std::optional<std::vector<double>> numeric_attribute(const NcVariable& variable, const std::string& name) const;
   /// Values start[d] .. start[d] + count[d] - 1 along each dimension, converted to double,
   /// into `out` (product of count values, last dimension fastest).
   void read(const NcVariable& variable, const std::vector<std::size_t>& start, const std::vector<std::size_t>& count,
