@@ -24,7 +24,8 @@ find_package(fmt REQUIRED)
 find_package(tomlplusplus REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(muparser REQUIRED)
-find_package(VTK 9 REQUIRED COMPONENTS CommonCore CommonDataModel IOXML IOLegacy)
+find_package(nlohmann_json REQUIRED)
+find_package(VTK 9 REQUIRED COMPONENTS CommonCore CommonDataModel IOXML IOLegacy IOGeometry FiltersCore)
 
 # Core: the method, header-only templates over the dimension; no I/O dependency.
 add_library(partrans_core INTERFACE)

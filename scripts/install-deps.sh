@@ -10,7 +10,9 @@ packages=(
   libcli11-dev           # command line
   libfmt-dev             # formatting
   libmuparser-dev        # concentration expressions in case files
+  nlohmann-json3-dev     # partrans inspect --json
   libfftw3-dev           # cosine transforms of the velocity projection (partrans_projection)
+  libnetcdf-dev          # NetCDF (CF) velocity fields: reader and writer (partrans_io)
   libgtest-dev libgmock-dev libbenchmark-dev
   python3-matplotlib python3-numpy python3-vtk9   # example pictures (/usr/bin/python3)
 )

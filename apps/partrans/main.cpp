@@ -10,6 +10,7 @@
 
 #include "partrans/app/case_config.hpp"
 #include "partrans/app/run_case.hpp"
+#include "partrans/app/inspect.hpp"
 #include "partrans/app/verify.hpp"
 #include "partrans/core/error.hpp"
 
@@ -55,6 +56,18 @@ int main(int argc, char** argv) {
   verify->add_option("-t,--threads", threads, "OpenMP threads (default: all cores)")->check(CLI::PositiveNumber);
   verify->add_flag("--no-plots", no_plots, "Do not run the plotting script");
 
+  partrans::app::InspectOptions inspect_options;
+  CLI::App* inspect = app.add_subcommand("inspect", "Report what velocity files hold and how divergent they are");
+  inspect->add_option("files", inspect_options.files, "Velocity files (VTK, OpenFOAM case, NetCDF, PIV export)")->required();
+  inspect->add_flag("--json", inspect_options.json, "Print the report as JSON (keys in docs/inspect.md)");
+  inspect->add_option("--write-divergence", inspect_options.write_divergence,
+                      "Write divergence, vorticity and speed at cell centres of the first file (.vti or .vtr)");
+  inspect->add_option("--format", inspect_options.read.format, "Format when the extension is ambiguous (default auto)");
+  inspect->add_option("--array", inspect_options.read.array, "VTK point array or OpenFOAM field (default U)");
+  inspect->add_option("--resample-shape", inspect_options.read.resample_shape,
+                      "Nodes per axis for resampling unstructured meshes (default: from the mesh)");
+  inspect->add_option("--dimension", inspect_options.read.dimension, "2 or 3 (default: detected)");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -69,6 +82,7 @@ int main(int argc, char** argv) {
       std::signal(SIGTERM, on_signal);
       partrans::app::run_case(config, {output, threads, false, &interrupted});
     }
+    if (inspect->parsed()) partrans::app::run_inspect(inspect_options);
     if (verify->parsed()) partrans::app::run_verify({quick, verify_out, threads, !no_plots, false});
     return 0;
   } catch (const partrans::app::Interrupted& i) {
