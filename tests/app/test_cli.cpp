@@ -120,3 +120,22 @@ TEST(Cli, VerifyQuickWritesTheTableAndShowsTheOrdering) {
   EXPECT_TRUE(fs::exists(out / "summary.md"));
   EXPECT_TRUE(fs::exists(out / "map_swirl_relax.vti"));
 }
+
+TEST(Cli, InspectPrintsTheReportAndFailsCleanlyOnBadFiles) {
+  const std::string data = std::string(PARTRANS_SOURCE_DIR) + "/tests/data/piv/";
+  auto r = partrans_cli("inspect " + data + "insight_soapfilm.vec");
+  EXPECT_EQ(r.status, 0) << r.output;
+  EXPECT_THAT(r.output, HasSubstr("TSI Insight .vec"));
+  EXPECT_THAT(r.output, HasSubstr("invalid     353"));
+  r = partrans_cli("inspect --json " + data + "openpiv_exp1_001_b.txt");
+  EXPECT_EQ(r.status, 0);
+  EXPECT_THAT(r.output, HasSubstr("\"vorticity_rms_ratio\""));
+  TempDir dir;
+  const auto bad = dir.file("broken.vec", "TITLE=\"x\" VARIABLES=\"X mm\", \"Y mm\", \"U m/s\", \"V m/s\" ZONE I=3, J=3, F=POINT\n1, 2, 3, 4\n");
+  const auto out = dir.path() / "div.vti";
+  r = partrans_cli("inspect " + bad + " --write-divergence " + out.string());
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_THAT(r.output, HasSubstr("broken.vec"));
+  EXPECT_EQ(std::count(r.output.begin(), r.output.end(), '\n'), 1) << r.output;
+  EXPECT_FALSE(fs::exists(out));
+}
