@@ -2,6 +2,8 @@
 #include <filesystem>
 
 #include "partrans/app/case_config.hpp"
+#include "partrans/io/units.hpp"
+#include "partrans/io/velocity_reader.hpp"
 #include "toml_reader.hpp"
 
 namespace partrans::app {
@@ -20,6 +22,8 @@ int flow_dimension(const std::string& flow) {
   return 0;
 }
 
+std::size_t n_axes(int d) { return static_cast<std::size_t>(d); }
+
 std::string resolve(const fs::path& base, const std::string& file) {
   const fs::path p(file);
   return (p.is_absolute() ? p : base / p).lexically_normal().string();
@@ -28,7 +32,8 @@ std::string resolve(const fs::path& base, const std::string& file) {
 void read_field(const TableReader& t, CaseConfig& c, const fs::path& base) {
   FieldConfig& f = c.field;
   const int d = c.dimension;
-  f.type = t.choice("type", {"analytic", "vtk"}, "analytic");
+  f.type = t.choice("type", {"analytic", "file", "vtk"}, "analytic");
+  if (f.type == "vtk") f.type = "file";
   f.interpolation = t.choice("interpolation", {"linear", "cubic"}, "linear");
   f.periodic = t.strings("periodic");
   f.gradient_amplitude = t.number("gradient_amplitude", 0.0);
@@ -46,33 +51,38 @@ void read_field(const TableReader& t, CaseConfig& c, const fs::path& base) {
   for (const auto& axis : f.periodic)
     if (axis != "x" && axis != "y" && (axis != "z" || d < 3))
       throw t.error("periodic", fmt::format("'{}' is not an axis of a {}D case (expected x, y{})", axis, d, d == 3 ? ", z" : ""));
-  if (f.type == "vtk") {
+  if (f.type == "file") {
     for (const char* key : {"flow", "period", "omega", "velocity", "alpha", "abc", "sample_shape", "lower", "upper", "center"})
       if (t.has(key)) throw t.error(key, "only for field.type = \"analytic\"");
-    if (t.has("file") == t.has("files")) throw t.error("file", "give either 'file' (a steady field) or 'files' with 'times'");
+    if (t.has("file") == t.has("files")) throw t.error("file", "give either 'file' or 'files' (a series of snapshots)");
     if (t.has("file")) {
       f.files = {resolve(base, t.string("file"))};
-      f.times = {0.0};
-      if (t.has("times")) throw t.error("times", "only with 'files' (a series of snapshots)");
     } else {
       for (const auto& file : t.strings("files")) f.files.push_back(resolve(base, file));
-      f.times = t.numbers("times", 0);
       if (f.files.empty()) throw t.error("files", "expected at least one file");
-      if (f.times.size() != f.files.size())
-        throw t.error("times", fmt::format("expected one time per file ({} files, {} times)", f.files.size(), f.times.size()));
     }
+    f.times = t.numbers("times", 0);
+    std::vector<std::string> formats = {"auto"};
+    for (const auto& name : io::velocity_formats()) formats.push_back(name);
+    f.format = t.choice("format", formats, "auto");
+    f.resample_shape = t.counts("resample_shape", n_axes(d));
+    f.pixel_size = t.number("pixel_size", 0.0);
+    f.frame_interval = t.number("frame_interval", 0.0);
+    if (f.pixel_size < 0 || f.frame_interval < 0) throw t.error("pixel_size", "expected positive calibration values");
+    if ((f.pixel_size > 0) != (f.frame_interval > 0))
+      throw t.error(f.pixel_size > 0 ? "pixel_size" : "frame_interval", "give both pixel_size and frame_interval");
     f.array = t.string("array", "U");
     f.invalid = t.choice("invalid", {"error", "remove", "fill"}, "error");
     return;
   }
   const bool gridded = t.has("sample_shape");
   if (f.noise > 0 && !gridded)
-    throw t.error("noise", "noise is added to a gridded field: give sample_shape (or use type = \"vtk\")");
+    throw t.error("noise", "noise is added to a gridded field: give sample_shape (or use type = \"file\")");
   if (f.project && !gridded)
     throw t.error("project", "the projection works on a gridded field, and an analytic flow is exactly "
-                             "divergence-free already: give sample_shape (or use type = \"vtk\")");
-  for (const char* key : {"file", "files", "times", "array", "invalid"})
-    if (t.has(key)) throw t.error(key, "only for field.type = \"vtk\"");
+                             "divergence-free already: give sample_shape (or use type = \"file\")");
+  for (const char* key : {"file", "files", "times", "array", "invalid", "format", "resample_shape", "pixel_size", "frame_interval"})
+    if (t.has(key)) throw t.error(key, "only for field.type = \"file\"");
   f.flow = t.choice("flow", kFlows);
   const int fd = flow_dimension(f.flow);
   if (fd && fd != d)
@@ -168,7 +178,16 @@ CaseConfig read_case_file(const std::string& path) {
   const toml::table* case_table = top.subtable("case");
   if (!case_table) throw ConfigError(path + ": missing table [case] (with 'dimension')");
   {
-    const TableReader t(*case_table, path, "case", {"name", "dimension", "description"});
+    const TableReader t(*case_table, path, "case", {"name", "dimension", "description", "length_unit", "time_unit"});
+    c.length_unit = t.string("length_unit", "");
+    c.time_unit = t.string("time_unit", "");
+    if (c.length_unit.empty() != c.time_unit.empty())
+      throw t.error(c.length_unit.empty() ? "time_unit" : "length_unit", "give both length_unit and time_unit, or neither");
+    try {
+      if (!c.length_unit.empty()) (void)io::length_scale(c.length_unit), (void)io::velocity_scale(c.length_unit + "/" + c.time_unit);
+    } catch (const ConfigError& e) {
+      throw t.error("length_unit", e.what());
+    }
     c.name = t.string("name", fs::path(path).stem().string());
     const std::size_t d = t.count("dimension");
     if (d != 2 && d != 3) throw t.error("dimension", fmt::format("expected 2 or 3, got {}", d));
@@ -182,7 +201,8 @@ CaseConfig read_case_file(const std::string& path) {
   read_field(TableReader(*field_table, path, "field",
                          {"type", "flow", "lower", "upper", "period", "omega", "center", "velocity", "alpha", "abc",
                           "sample_shape", "sample_snapshots", "file", "files", "times", "array", "interpolation",
-                          "periodic", "invalid", "gradient_amplitude", "gradient_mode", "noise", "noise_seed", "noise_window",
+                          "periodic", "invalid", "format", "resample_shape", "pixel_size", "frame_interval",
+                          "gradient_amplitude", "gradient_mode", "noise", "noise_seed", "noise_window",
                           "project"}),
              c, base);
 

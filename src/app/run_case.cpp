@@ -22,6 +22,8 @@
 #include "partrans/core/projection.hpp"
 #include "partrans/core/transport.hpp"
 #include "partrans/io/atomic_file.hpp"
+#include "partrans/io/units.hpp"
+#include "partrans/io/velocity_reader.hpp"
 #include "partrans/io/vtk_reader.hpp"
 #include "partrans/io/vtk_writer.hpp"
 #include "progress.hpp"
@@ -93,36 +95,109 @@ struct FieldStack {
   const GridVelocityField<D>* gridded() const { return dynamic_cast<const GridVelocityField<D>*>(layers.back().get()); }
 };
 
-/// Velocity from .vti/.vtr snapshots. Nodes with a non-finite component in any snapshot
-/// have no data: an error naming the file and node (field.invalid = "error"), or masked so
-/// that particles reaching them are removed ("remove"), or filled from their neighbours
-/// ("fill", invalid_data.hpp).
+/// Seconds in one `unit` of time ("s", "ms", "min", "h", or "seconds since ..." as CF
+/// writes it); 0 when it is not understood.
+double seconds_per(std::string unit) {
+  if (const auto sp = unit.find(' '); sp != std::string::npos) unit = unit.substr(0, sp);
+  if (unit == "s" || unit == "sec" || unit == "second" || unit == "seconds") return 1;
+  if (unit == "ms" || unit == "millisecond" || unit == "milliseconds") return 1e-3;
+  if (unit == "us" || unit == "microsecond" || unit == "microseconds") return 1e-6;
+  if (unit == "min" || unit == "minute" || unit == "minutes") return 60;
+  if (unit == "h" || unit == "hour" || unit == "hours") return 3600;
+  return 0;
+}
+
+/// Velocity from files of any format io::read_velocity_file reads, in the case's units.
+/// Nodes without data (the file's status or mask, fill values, NaN, outside a resampled
+/// mesh) in any snapshot: an error naming the file ("error"), holes that remove the
+/// particles reaching them ("remove"), or filled from their neighbours ("fill",
+/// invalid_data.hpp).
 template <int D>
-std::unique_ptr<VelocityField<D>> read_vtk_field(const CaseConfig& c, Interpolation order) {
+std::unique_ptr<VelocityField<D>> read_field_files(const CaseConfig& c, Interpolation order) {
   const FieldConfig& f = c.field;
-  std::vector<Snapshot> snaps;
-  std::optional<Grid<D>> grid;
-  ValidityMask valid;
-  for (std::size_t k = 0; k < f.files.size(); ++k) {
-    if (io::vtk_grid_dimension(f.files[k]) != D)
-      throw InputError(fmt::format("{}: the grid is {}D but the case {} has case.dimension = {}", f.files[k],
-                                   io::vtk_grid_dimension(f.files[k]), c.file, D));
-    auto data = io::read_vtk_grid<D>(f.files[k], f.array, D);
-    if (grid && data.grid.shape() != grid->shape())
-      throw InputError(fmt::format("{}: grid differs from the first snapshot's ({})", f.files[k], f.files[0]));
-    if (!grid) grid = data.grid, valid.assign(data.grid.node_count(), 1);
-    if (f.invalid == "error")  // reports the first non-finite value with its file and node
-      GridVelocityField<D>(data.grid, {Snapshot{0, data.values}}, order, {}, f.files[k] + " (array '" + f.array + "')");
-    for (std::size_t v = 0; v < data.values.size(); ++v)
-      if (!std::isfinite(data.values[v])) valid[v / D] = 0;
-    snaps.push_back({f.times[k], std::move(data.values)});
+  io::ReadOptions ro;
+  ro.format = f.format;
+  ro.array = f.array;
+  ro.resample_shape = f.resample_shape;
+  std::optional<io::PixelCalibration> calibration;
+  if (f.pixel_size > 0) {
+    if (c.length_unit.empty())
+      throw ConfigError(fmt::format("{}: field.pixel_size: give case.length_unit and case.time_unit, the units of "
+                                    "pixel_size and frame_interval",
+                                    c.file));
+    calibration = io::PixelCalibration{f.pixel_size * io::length_scale(c.length_unit),
+                                       f.frame_interval * seconds_per(c.time_unit)};
   }
-  const std::string origin = f.files.size() == 1 ? f.files[0] : f.files[0] + " ...";
+  std::vector<io::VectorFieldData<D>> data;
+  for (const auto& file : f.files) {
+    const int d = io::velocity_file_dimension(file, ro);
+    if (d != D)
+      throw InputError(fmt::format("{}: the field is {}D but the case {} has case.dimension = {}", file, d, c.file, D));
+    for (auto& snap : io::read_velocity_file<D>(file, ro)) {
+      if (!c.length_unit.empty()) {
+        if (snap.length_unit.empty() || snap.velocity_unit.empty())
+          throw InputError(fmt::format("{}: the file does not state its units, so it cannot be converted to the case's "
+                                       "{} and {}; remove case.length_unit and case.time_unit to take it as it is",
+                                       snap.source, c.length_unit, c.time_unit));
+        io::convert_units<D>(snap, c.length_unit, c.length_unit + "/" + c.time_unit, calibration);
+      }  // else the file's own units (pixels and px/frame are a consistent system too)
+      data.push_back(std::move(snap));
+    }
+  }
+  const Grid<D>& grid = data.front().grid;
+  for (const auto& snap : data)
+    for (int a = 0; a < D; ++a) {
+      const Axis &x = snap.grid.axis(a), &x0 = grid.axis(a);
+      bool same = x.size() == x0.size();
+      for (std::size_t i = 0; same && i < x.size(); ++i)
+        same = std::abs(x.node(i) - x0.node(i)) <= 1e-9 * std::max(1.0, std::abs(x0.node(i)));
+      if (!same)
+        throw InputError(fmt::format("{}: its grid differs from that of {} along {}; expected the same grid in every "
+                                     "snapshot", snap.source, data.front().source, axis_name(a)));
+    }
+  // Times: from the case, else from the files, else one steady snapshot.
+  std::vector<double> times = f.times;
+  if (times.empty()) {
+    if (data.size() == 1) {
+      times = {c.time.start};
+    } else {
+      for (const auto& snap : data) {
+        const double scale = seconds_per(snap.time_unit);
+        const double to_case = c.time_unit.empty() ? 1.0 : seconds_per(c.time_unit);
+        if (!snap.time || (!snap.time_unit.empty() && (scale == 0 || to_case == 0)))
+          throw ConfigError(fmt::format("{}: field.times: {} has no time the case can use; give field.times (one per "
+                                        "snapshot, {} in all)",
+                                        c.file, snap.source, data.size()));
+        times.push_back(snap.time_unit.empty() ? *snap.time : *snap.time * scale / to_case);
+      }
+    }
+  }
+  if (times.size() != data.size())
+    throw ConfigError(fmt::format("{}: field.times: {} times for {} snapshots (files hold {} in all)", c.file,
+                                  times.size(), data.size(), data.size()));
+  ValidityMask valid(grid.node_count(), 1);
+  std::vector<Snapshot> snaps;
+  for (std::size_t k = 0; k < data.size(); ++k) {
+    auto& snap = data[k];
+    if (f.invalid == "error" && snap.invalid.total() > 0) {
+      if (snap.invalid.total() == snap.invalid.non_finite)  // names the first node, as for any NaN
+        GridVelocityField<D>(snap.grid, {Snapshot{0, snap.values}}, order, {}, snap.source);
+      throw InputError(fmt::format(
+          "{}: {} of {} vectors hold no data (non-finite {}, fill value {}, flagged by the file {}, outside the mesh "
+          "{}); expected none, or set field.invalid = \"remove\" or \"fill\"",
+          snap.source, snap.invalid.total(), snap.grid.node_count(), snap.invalid.non_finite, snap.invalid.fill_value,
+          snap.invalid.flagged, snap.invalid.outside));
+    }
+    for (std::size_t n = 0; n < snap.valid.size(); ++n)
+      if (!snap.valid[n]) valid[n] = 0;
+    snaps.push_back({times[k], std::move(snap.values)});
+  }
+  const std::string origin = f.files.size() == 1 ? data.front().source : f.files[0] + " ...";
   if (f.invalid == "fill" && std::count(valid.begin(), valid.end(), 0) > 0) {
-    fill_invalid<D>(*grid, snaps, valid, origin);
+    fill_invalid<D>(grid, snaps, valid, origin);
     valid.clear();
   }
-  return std::make_unique<GridVelocityField<D>>(*grid, std::move(snaps), order, periodic_axes<D>(f), origin,
+  return std::make_unique<GridVelocityField<D>>(grid, std::move(snaps), order, periodic_axes<D>(f), origin,
                                                 f.invalid == "remove" ? valid : ValidityMask{});
 }
 
@@ -131,7 +206,7 @@ FieldStack<D> make_field(const CaseConfig& c) {
   const FieldConfig& f = c.field;
   const Interpolation order = f.interpolation == "cubic" ? Interpolation::cubic : Interpolation::linear;
   FieldStack<D> stack;
-  stack.layers.push_back(f.type == "vtk" ? read_vtk_field<D>(c, order) : make_analytic<D>(c));
+  stack.layers.push_back(f.type == "file" ? read_field_files<D>(c, order) : make_analytic<D>(c));
   const bool reversing = f.flow == "swirl" || f.flow == "deformation";
   if (f.gradient_amplitude != 0) {
     // Follows the reversal of the time-reversing flows, so that the error reverses with them.

@@ -122,7 +122,7 @@ TEST(CaseFile, OutputTimeOutsideTheRun) {
 TEST(CaseFile, VtkFieldNeedsAFile) {
   const auto msg = error_of(replace(small_swirl_case(), "type = \"analytic\"\nflow = \"swirl\"\nperiod = 1.5",
                                     "type = \"vtk\""));
-  EXPECT_THAT(msg, HasSubstr("give either 'file' (a steady field) or 'files' with 'times'"));
+  EXPECT_THAT(msg, HasSubstr("give either 'file' or 'files' (a series of snapshots)"));
 }
 
 TEST(CaseFile, NoiseAndProjectionNeedAGriddedField) {

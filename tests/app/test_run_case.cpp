@@ -143,7 +143,7 @@ TEST(RunCase, VelocityFileChecks) {
   io::write_grid<2>((dir.path() / "u.vti").string(), grid, {{"U", &u, 2}});
   const auto msg = failure_of<InputError>(dir, vtk_case);
   EXPECT_THAT(msg, HasSubstr("u.vti"));
-  EXPECT_THAT(msg, HasSubstr("non-finite velocity (component y)"));
+  EXPECT_THAT(msg, HasSubstr("non-finite velocity"));
   EXPECT_THAT(msg, HasSubstr("node 17"));
 }
 

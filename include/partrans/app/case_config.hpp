@@ -11,7 +11,7 @@
 namespace partrans::app {
 
 struct FieldConfig {
-  std::string type = "analytic";  ///< analytic | vtk
+  std::string type = "analytic";  ///< analytic | file ("vtk" is the same as "file")
   // analytic
   std::string flow;               ///< rotation | uniform | expansion | swirl | deformation | abc
   std::vector<double> lower, upper;  ///< domain (defaults per flow)
@@ -23,9 +23,13 @@ struct FieldConfig {
   std::array<double, 3> abc{1, 1, 1};
   std::vector<std::size_t> sample_shape;  ///< sample the analytic flow on this grid (empty: do not)
   std::size_t sample_snapshots = 0;       ///< snapshots over [start, end] (0: 1 if steady, else 65)
-  // vtk
-  std::vector<std::string> files;  ///< absolute paths, one per snapshot
-  std::vector<double> times;       ///< one per file (a single file is steady)
+  // file
+  std::vector<std::string> files;  ///< absolute paths
+  std::vector<double> times;       ///< one per snapshot; empty: from the files, or steady
+  std::string format = "auto";     ///< see io::velocity_formats()
+  std::vector<std::size_t> resample_shape;  ///< for unstructured meshes
+  double pixel_size = 0;           ///< length of a pixel, in case.length_unit (PIV in px)
+  double frame_interval = 0;       ///< time between PIV frames, in case.time_unit
   std::string array = "U";
   std::string invalid = "error";  ///< nodes without data: error | remove | fill
   // both
@@ -101,6 +105,8 @@ struct CaseConfig {
   std::string file;  ///< the case file, for messages
   std::string name;
   int dimension = 0;
+  std::string length_unit;  ///< the case's units; files with units are converted to them
+  std::string time_unit;
   FieldConfig field;
   SeedConfig seed;
   std::vector<InflowConfig> inflow;
