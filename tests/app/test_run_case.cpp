@@ -231,3 +231,45 @@ TEST(RunCase, InvalidVectorsRemovedOrFilledAsTheCaseSays) {
   // error (the default) names the file and the node.
   EXPECT_THAT(failure_of<InputError>(dir, base), HasSubstr("non-finite velocity (component x) in snapshot 0 at node 7"));
 }
+
+TEST(RunCase, PivFieldInCaseUnitsWithItsRejectedVectors) {
+  TempDir dir;
+  const std::string data = std::string(PARTRANS_SOURCE_DIR) + "/tests/data/piv/insight_soapfilm.vec";
+  const std::string piv_case = fmt::format(R"([case]
+dimension = 2
+length_unit = "mm"
+time_unit = "s"
+[field]
+type = "file"
+file = "{}"
+invalid = "fill"
+[seed]
+spacing = 0.5
+[seed.concentration]
+profile = "gaussian"
+center = [10.0, -10.0]
+sigma = 1.5
+[time]
+dt = 0.002
+end = 0.02
+[reconstruction]
+method = "rsf+relax"
+)",
+                                           data);
+  const auto s = run_text(dir, piv_case, "ok");
+  EXPECT_LE(std::abs(s.residual), 1e-12 * s.initial);
+  // The field is divergent: relax changes the mass, by a few percent over 0.02 s.
+  EXPECT_GT(std::abs(s.relax), 1e-4 * s.initial);
+  EXPECT_LT(std::abs(s.relax), 0.1 * s.initial);
+  // The rejected vectors stop the run unless the case says what to do with them.
+  EXPECT_THAT(failure_of<InputError>(dir, replace(piv_case, "invalid = \"fill\"\n", "")),
+              HasSubstr("353 of 3969 vectors hold no data (non-finite 0, fill value 0, flagged by the file 353"));
+  // A series whose grids differ.
+  EXPECT_THAT(failure_of<InputError>(dir, replace(piv_case, fmt::format("file = \"{}\"", data),
+                                                  fmt::format("files = [\"{}\", \"{}\"]\ntimes = [0, 1]", data,
+                                                              std::string(PARTRANS_SOURCE_DIR) + "/tests/data/piv/davis_B00001.txt"))),
+              HasSubstr("its grid differs from that of"));
+  // Pixels without a calibration cannot become mm.
+  EXPECT_THAT(failure_of<ConfigError>(dir, replace(piv_case, "insight_soapfilm.vec", "openpiv_exp1_001_b.txt")),
+              HasSubstr("is in pixels; give field.pixel_size and field.frame_interval"));
+}

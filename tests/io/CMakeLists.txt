@@ -11,3 +11,4 @@ target_link_libraries(test_vtk_field_reader PRIVATE ${VTK_LIBRARIES})  # writes 
 vtk_module_autoinit(TARGETS test_vtk_field_reader MODULES ${VTK_LIBRARIES})
 partrans_test(test_piv_reader LIBS partrans_io GTest::gmock)
 partrans_test(test_units LIBS partrans_io GTest::gmock)
+partrans_test(test_velocity_reader LIBS partrans_io GTest::gmock)
