@@ -23,6 +23,7 @@ add_library(partrans_io STATIC
   vtk_reader.cpp
   vtk_resample.cpp
   vtk_writer.cpp
+  detail/file_checks.cpp
   detail/netcdf_call.cpp
   detail/vtk_messages.cpp)
 add_library(partrans::io ALIAS partrans_io)

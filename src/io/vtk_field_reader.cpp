@@ -51,6 +51,7 @@
 #include <vtkXMLStructuredGridReader.h>
 #include <vtkXMLUnstructuredGridReader.h>
 
+#include "detail/file_checks.hpp"
 #include "detail/vtk_messages.hpp"
 #include "detail/vtk_resample.hpp"
 #include "partrans/core/error.hpp"
@@ -59,6 +60,9 @@
 namespace partrans::io {
 
 namespace {
+
+using detail::ends_with_closing_tag;
+using detail::require_readable;
 
 namespace fs = std::filesystem;
 
@@ -79,19 +83,6 @@ std::string source_text(const std::string& path, const std::string& array) {
 
 // --- files --------------------------------------------------------------------------------
 
-void require_readable(const std::string& path) {
-  std::error_code ec;
-  PARTRANS_REQUIRE(!fs::is_directory(path, ec), IoError, path + ": cannot open file (it is a folder)");
-  errno = 0;
-  std::ifstream in(path, std::ios::binary);
-  if (!in) {
-    const int code = errno;
-    throw IoError(code ? fmt::format("{}: cannot open file ({})", path,
-                                     std::error_code(code, std::generic_category()).message())
-                       : path + ": cannot open file");
-  }
-}
-
 /// The first `count` bytes of a file (fewer if it is shorter; empty if it cannot be read).
 std::string head_of(const fs::path& path, std::size_t count) {
   std::ifstream in(path, std::ios::binary);
@@ -99,23 +90,6 @@ std::string head_of(const fs::path& path, std::size_t count) {
   in.read(text.data(), static_cast<std::streamsize>(count));
   text.resize(static_cast<std::size_t>(std::max<std::streamsize>(0, in.gcount())));
   return text;
-}
-
-/// Whether the file ends with </VTKFile> (trailing white space allowed), as every XML file
-/// VTK writes does; VTK 9.1 reads some truncated files without an error (as vtk_reader.cpp).
-bool ends_with_closing_tag(const std::string& path) {
-  static constexpr std::string_view tag = "</VTKFile>";
-  std::ifstream in(path, std::ios::binary | std::ios::ate);
-  const std::streamoff size = in.tellg();
-  const std::streamoff tail = std::min<std::streamoff>(size, 256);
-  if (!in || tail <= 0) return false;
-  std::string end(static_cast<std::size_t>(tail), '\0');
-  in.seekg(size - tail);
-  in.read(end.data(), tail);
-  if (!in) return false;
-  const auto last = end.find_last_not_of(" \t\r\n");
-  return last != std::string::npos && last + 1 >= tag.size() &&
-         std::string_view(end).substr(last + 1 - tag.size(), tag.size()) == tag;
 }
 
 /// Records the warnings and errors that VTK logs on this thread while it lives: those it

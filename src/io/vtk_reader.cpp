@@ -29,12 +29,16 @@
 #include <vtkXMLImageDataReader.h>
 #include <vtkXMLRectilinearGridReader.h>
 
+#include "detail/file_checks.hpp"
 #include "detail/vtk_messages.hpp"
 #include "partrans/core/error.hpp"
 
 namespace partrans::io {
 
 namespace {
+
+using detail::ends_with_closing_tag;
+using detail::require_readable;
 
 namespace fs = std::filesystem;
 
@@ -53,38 +57,6 @@ public:
 
 using CheckedImageReader = CheckedReader<vtkXMLImageDataReader>;
 using CheckedRectilinearReader = CheckedReader<vtkXMLRectilinearGridReader>;
-
-void require_readable(const std::string& path) {
-  std::error_code ec;
-  PARTRANS_REQUIRE(!fs::is_directory(path, ec), IoError, path + ": cannot open file (it is a folder)");
-  errno = 0;
-  std::ifstream in(path, std::ios::binary);
-  if (!in) {
-    const int code = errno;
-    throw IoError(code ? fmt::format("{}: cannot open file ({})", path,
-                                     std::error_code(code, std::generic_category()).message())
-                       : path + ": cannot open file");
-  }
-}
-
-/// Whether the file ends with the closing tag of the VTKFile element (trailing white space
-/// allowed), as every file VTK writes does. VTK 9.1 does not notice all truncations by
-/// itself: a RectilinearGrid cut inside its coordinate arrays reads back with uninitialised
-/// coordinates and no error.
-bool ends_with_closing_tag(const std::string& path) {
-  static constexpr std::string_view tag = "</VTKFile>";
-  std::ifstream in(path, std::ios::binary | std::ios::ate);
-  const std::streamoff size = in.tellg();
-  const std::streamoff tail = std::min<std::streamoff>(size, 256);
-  if (!in || tail <= 0) return false;
-  std::string end(static_cast<std::size_t>(tail), '\0');
-  in.seekg(size - tail);
-  in.read(end.data(), tail);
-  if (!in) return false;
-  const auto last = end.find_last_not_of(" \t\r\n");
-  return last != std::string::npos && last + 1 >= tag.size() &&
-         std::string_view(end).substr(last + 1 - tag.size(), tag.size()) == tag;
-}
 
 Format format_of(const std::string& path) {
   std::string ext = fs::path(path).extension().string();

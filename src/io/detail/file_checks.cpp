@@ -1,0 +1,44 @@
+#include "detail/file_checks.hpp"
+
+#include <algorithm>
+#include <cerrno>
+#include <filesystem>
+#include <fstream>
+#include <string_view>
+#include <system_error>
+
+#include <fmt/format.h>
+
+#include "partrans/core/error.hpp"
+
+namespace partrans::io::detail {
+
+void require_readable(const std::string& path) {
+  std::error_code ec;
+  PARTRANS_REQUIRE(!std::filesystem::is_directory(path, ec), IoError, path + ": cannot open file (it is a folder)");
+  errno = 0;
+  std::ifstream in(path, std::ios::binary);
+  if (!in) {
+    const int code = errno;
+    throw IoError(code ? fmt::format("{}: cannot open file ({})", path,
+                                     std::error_code(code, std::generic_category()).message())
+                       : path + ": cannot open file");
+  }
+}
+
+bool ends_with_closing_tag(const std::string& path) {
+  static constexpr std::string_view tag = "</VTKFile>";
+  std::ifstream in(path, std::ios::binary | std::ios::ate);
+  const std::streamoff size = in.tellg();
+  const std::streamoff tail = std::min<std::streamoff>(size, 256);
+  if (!in || tail <= 0) return false;
+  std::string end(static_cast<std::size_t>(tail), '\0');
+  in.seekg(size - tail);
+  in.read(end.data(), tail);
+  if (!in) return false;
+  const auto last = end.find_last_not_of(" \t\r\n");
+  return last != std::string::npos && last + 1 >= tag.size() &&
+         std::string_view(end).substr(last + 1 - tag.size(), tag.size()) == tag;
+}
+
+}  // namespace partrans::io::detail
