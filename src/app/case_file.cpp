@@ -1,5 +1,8 @@
 // Reading a case file into a CaseConfig: the schema of docs/case-file.md.
+#include <algorithm>
 #include <filesystem>
+
+#include <fnmatch.h>
 
 #include "partrans/app/case_config.hpp"
 #include "partrans/io/units.hpp"
@@ -23,6 +26,21 @@ int flow_dimension(const std::string& flow) {
 }
 
 std::size_t n_axes(int d) { return static_cast<std::size_t>(d); }
+
+/// The files of one folder whose names match a shell pattern (`*`, `?`, `[...]` in the file
+/// name only), in lexicographic order: a time series named piv_0001.vec, piv_0002.vec, ...
+std::vector<std::string> expand_pattern(const fs::path& base, const std::string& pattern) {
+  const fs::path p(pattern);
+  const fs::path folder = (p.is_absolute() ? p : base / p).parent_path();
+  const std::string name = p.filename().string();
+  std::vector<std::string> out;
+  std::error_code ec;
+  for (const auto& entry : fs::directory_iterator(folder, ec))
+    if (entry.is_regular_file(ec) && fnmatch(name.c_str(), entry.path().filename().c_str(), 0) == 0)
+      out.push_back(entry.path().lexically_normal().string());
+  std::sort(out.begin(), out.end());
+  return out;
+}
 
 std::string resolve(const fs::path& base, const std::string& file) {
   const fs::path p(file);
@@ -58,7 +76,15 @@ void read_field(const TableReader& t, CaseConfig& c, const fs::path& base) {
     if (t.has("file")) {
       f.files = {resolve(base, t.string("file"))};
     } else {
-      for (const auto& file : t.strings("files")) f.files.push_back(resolve(base, file));
+      for (const auto& file : t.strings("files")) {
+        if (file.find_first_of("*?[") == std::string::npos) {
+          f.files.push_back(resolve(base, file));
+          continue;
+        }
+        const auto matches = expand_pattern(base, file);
+        if (matches.empty()) throw t.error("files", fmt::format("no file matches the pattern '{}'", file));
+        f.files.insert(f.files.end(), matches.begin(), matches.end());
+      }
       if (f.files.empty()) throw t.error("files", "expected at least one file");
     }
     f.times = t.numbers("times", 0);

@@ -142,3 +142,15 @@ TEST(CaseFile, RemeshNeedsAStepCount) {
   EXPECT_EQ(c.remesh.every, 4u);
   EXPECT_DOUBLE_EQ(c.remesh.spacing, 0.025);  // the seed spacing
 }
+
+TEST(CaseFile, FilePatternsExpandToASortedSeries) {
+  TempDir dir;
+  for (const char* name : {"piv_0002.vec", "piv_0001.vec", "piv_0010.vec", "other.vec"}) dir.file(name, "x");
+  const std::string base = replace(small_swirl_case(), "type = \"analytic\"\nflow = \"swirl\"\nperiod = 1.5",
+                                   "type = \"file\"\nfiles = [\"piv_*.vec\"]\ntimes = [0, 1, 2]");
+  const auto c = read_case_file(dir.file("case.toml", base));
+  ASSERT_EQ(c.field.files.size(), 3u);
+  EXPECT_THAT(c.field.files[0], ::testing::EndsWith("piv_0001.vec"));
+  EXPECT_THAT(c.field.files[2], ::testing::EndsWith("piv_0010.vec"));
+  EXPECT_THAT(error_of(replace(base, "piv_*.vec", "nothing_*.vec")), HasSubstr("no file matches the pattern 'nothing_*.vec'"));
+}
