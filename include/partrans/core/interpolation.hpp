@@ -126,32 +126,40 @@ inline Stencil<4> cubic_stencil(const Axis& axis, double x, bool periodic) {
 
 /// Interpolates C interleaved components (`values[node * C + c]`) with per-axis stencils.
 /// Writes `value[C]` and, when `grad` is not null, `grad[c * D + axis]` = d value_c / d x_axis.
+/// Nested loops over the axes (x innermost, as the nodes are stored) with the products of
+/// the other axes' weights hoisted out, so the compiler unrolls them for a fixed width.
 template <int D, int W, int C>
 void interpolate(const Grid<D>& grid, const double* values, const std::array<Stencil<W>, D>& st,
                  double* value, double* grad) {
+  static_assert(D >= 1 && D <= 3, "interpolate: 1, 2 or 3 dimensions");
   for (int c = 0; c < C; ++c) value[c] = 0;
   if (grad)
     for (int k = 0; k < C * D; ++k) grad[k] = 0;
-  constexpr int combos = D == 1 ? W : D == 2 ? W * W : W * W * W;
-  for (int m = 0; m < combos; ++m) {
-    int digit[D];
-    int rest = m;
-    for (int a = 0; a < D; ++a) {
-      digit[a] = rest % W;
-      rest /= W;
-    }
-    std::size_t idx = 0;
-    for (int a = D - 1; a >= 0; --a) idx = idx * grid.shape(a) + st[a].node[digit[a]];
-    double w = 1;
-    for (int a = 0; a < D; ++a) w *= st[a].w[digit[a]];
-    const double* f = values + idx * C;
-    for (int c = 0; c < C; ++c) value[c] += w * f[c];
-    if (grad) {
-      for (int a = 0; a < D; ++a) {
-        double g = st[a].dw[digit[a]];
-        for (int b = 0; b < D; ++b)
-          if (b != a) g *= st[b].w[digit[b]];
-        for (int c = 0; c < C; ++c) grad[c * D + a] += g * f[c];
+  const std::size_t nx = grid.shape(0);
+  const std::size_t ny = D > 1 ? grid.shape(1) : 1;
+  constexpr int WY = D > 1 ? W : 1, WZ = D > 2 ? W : 1;
+  for (int k = 0; k < WZ; ++k) {
+    const double wz = D > 2 ? st[D > 2 ? 2 : 0].w[k] : 1.0, dwz = D > 2 ? st[D > 2 ? 2 : 0].dw[k] : 0.0;
+    const std::size_t kz = D > 2 ? st[D > 2 ? 2 : 0].node[k] : 0;
+    for (int j = 0; j < WY; ++j) {
+      const double wy = D > 1 ? st[D > 1 ? 1 : 0].w[j] : 1.0, dwy = D > 1 ? st[D > 1 ? 1 : 0].dw[j] : 0.0;
+      const std::size_t jy = D > 1 ? st[D > 1 ? 1 : 0].node[j] : 0;
+      const double wyz = wy * wz;
+      const std::size_t row = (jy + ny * kz) * nx;
+      for (int i = 0; i < W; ++i) {
+        const double* f = values + (row + st[0].node[i]) * C;
+        const double w = st[0].w[i] * wyz;
+        for (int c = 0; c < C; ++c) value[c] += w * f[c];
+        if (grad) {
+          const double gx = st[0].dw[i] * wyz;
+          const double gy = st[0].w[i] * dwy * wz;
+          const double gz = st[0].w[i] * wy * dwz;
+          for (int c = 0; c < C; ++c) {
+            grad[c * D + 0] += gx * f[c];
+            if constexpr (D > 1) grad[c * D + 1] += gy * f[c];
+            if constexpr (D > 2) grad[c * D + 2] += gz * f[c];
+          }
+        }
       }
     }
   }

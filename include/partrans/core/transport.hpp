@@ -1,13 +1,16 @@
 #pragma once
-// One transport step of the tracer: trajectories and volumes, boundaries, weight relaxation,
-// remeshing, inflow, and the mass ledger. The driver owns the particles and the scratch
+// One transport step of the tracer: trajectories and volumes, boundaries, diffusion, weight
+// relaxation, remeshing, inflow, and the mass ledger. The driver owns the particles and the scratch
 // space; the field is borrowed and must outlive it.
 #include <algorithm>
+#include <cmath>
+#include <cstdint>
 #include <memory>
 #include <optional>
 #include <vector>
 
 #include "partrans/core/boundaries.hpp"
+#include "partrans/core/diffusion.hpp"
 #include "partrans/core/inflow.hpp"
 #include "partrans/core/integrator.hpp"
 #include "partrans/core/mass_ledger.hpp"
@@ -28,6 +31,13 @@ struct TransportOptions {
   /// remesh_spacing, field.periodic()): the lattice seed_lattice seeds over the whole domain
   /// at this spacing. Must be positive when remesh_every > 0.
   double remesh_spacing = 0;
+  /// Diffusion (diffusion.hpp) with the uniform diffusivity `diffusivity` (>= 0), applied each
+  /// step after advection and boundaries. The random walk draws its normals from
+  /// (diffusion_seed, particle id, step number counted from 1); PSE needs pse_epsilon > 0.
+  DiffusionMethod diffusion = DiffusionMethod::none;
+  double diffusivity = 0;
+  std::uint64_t diffusion_seed = 1;
+  double pse_epsilon = 0;
 };
 
 /// What one step did, for the step diagnostics.
@@ -53,17 +63,33 @@ public:
                        "transport: remesh_every > 0 needs a positive remesh_spacing");
       lattice_ = make_lattice<D>(field.domain(), options.remesh_spacing, field.periodic());
     }
+    PARTRANS_REQUIRE(options.diffusivity >= 0 && std::isfinite(options.diffusivity), ConfigError,
+                     "transport: diffusivity must be finite and >= 0");
+    if (options.diffusion == DiffusionMethod::pse) {
+      PARTRANS_REQUIRE(options.pse_epsilon > 0 && std::isfinite(options.pse_epsilon), ConfigError,
+                       "transport: PSE diffusion needs a positive pse_epsilon");
+      for (int a = 0; a < D; ++a)
+        PARTRANS_REQUIRE(!field.periodic()[a] || field.domain().extent(a) >= 2 * PseKernel::support * options.pse_epsilon,
+                         ConfigError, "transport: a periodic axis is shorter than twice the PSE kernel support");
+    }
     ledger_.initial = compensated_total(particles_.weight);
     ledger_.in_domain = ledger_.initial;
   }
 
-  /// Advances every particle from t to t + dt: trajectories and volumes, boundaries,
-  /// relaxation, then (every remesh_every-th step) remeshing, then inflow.
+  /// Advances every particle from t to t + dt, in this order: trajectories and volumes,
+  /// boundaries, diffusion (random walk: positions, reflected at walls and wrapped on periodic
+  /// axes; PSE: weights and c_p, by one explicit Euler step), relaxation, then (every
+  /// remesh_every-th step) remeshing, then inflow. Diffusion books nothing in the ledger: the
+  /// random walk keeps every particle and its weight, PSE conserves the total to round-off.
   StepReport step(double t, double dt) {
     StepReport report;
     ++steps_;
     integrator_.step(field_, particles_, t, dt);
     report.removed = apply_boundaries(particles_, field_.domain(), field_.periodic(), ledger_, keep_);
+    if (options_.diffusion != DiffusionMethod::none)
+      diffuse(particles_, field_.domain(), field_.periodic(),
+              DiffusionOptions{options_.diffusion, options_.diffusivity, options_.diffusion_seed, options_.pse_epsilon},
+              dt, steps_);
     if (uses_relax(options_.method)) ledger_.relax.add(relax_weights(particles_, options_.relax_factor));
     if (lattice_ && steps_ % options_.remesh_every == 0) {
       ledger_.remesh.add(remesh(particles_, *lattice_));
