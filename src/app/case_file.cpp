@@ -199,7 +199,7 @@ CaseConfig read_case_file(const std::string& path) {
   c.file = path;
   const fs::path base = fs::path(path).parent_path();
   const TableReader top(root, path, "",
-                        {"case", "field", "seed", "inflow", "ambient", "time", "remesh", "reconstruction", "output"});
+                        {"case", "field", "seed", "inflow", "ambient", "time", "remesh", "diffusion", "reconstruction", "output"});
 
   const toml::table* case_table = top.subtable("case");
   if (!case_table) throw ConfigError(path + ": missing table [case] (with 'dimension')");
@@ -292,6 +292,15 @@ CaseConfig read_case_file(const std::string& path) {
   }
 
   const toml::table empty;
+  if (const toml::table* diffusion = top.subtable("diffusion")) {
+    const TableReader t(*diffusion, path, "diffusion", {"method", "diffusivity", "seed", "epsilon"});
+    c.diffusion.method = t.choice("method", {"none", "random_walk", "pse"});
+    c.diffusion.diffusivity = c.diffusion.method == "none" ? t.number("diffusivity", 0.0) : t.positive("diffusivity");
+    c.diffusion.seed = t.count("seed", 1);
+    c.diffusion.epsilon = t.positive("epsilon", 1.5);
+    if (t.has("seed") && c.diffusion.method != "random_walk") throw t.error("seed", "only with method = \"random_walk\"");
+    if (t.has("epsilon") && c.diffusion.method != "pse") throw t.error("epsilon", "only with method = \"pse\"");
+  }
   if (const toml::table* remesh = top.subtable("remesh")) {
     const TableReader t(*remesh, path, "remesh", {"every", "spacing"});
     c.remesh.every = t.count("every");

@@ -367,6 +367,12 @@ RunSummary run(const CaseConfig& c, const RunOptions& options) {
     topt.remesh_every = c.remesh.every;
     topt.remesh_spacing = c.remesh.spacing;
   }
+  if (c.diffusion.method != "none") {
+    topt.diffusion = c.diffusion.method == "pse" ? DiffusionMethod::pse : DiffusionMethod::random_walk;
+    topt.diffusivity = c.diffusion.diffusivity;
+    topt.diffusion_seed = c.diffusion.seed;
+    topt.pse_epsilon = c.diffusion.epsilon * spacing;
+  }
 
   ReconstructionOptions ropt;
   ropt.method = topt.method;
@@ -403,6 +409,13 @@ RunSummary run(const CaseConfig& c, const RunOptions& options) {
     write_at[step] = 1;
   }
 
+  // PSE with explicit steps: D dt / eps^2 <= 1/4 keeps the weights positive on any even
+  // spread of particles (diffusion.hpp); checked here so a run does not stop half-way.
+  if (topt.diffusion == DiffusionMethod::pse && topt.diffusivity * dt / (topt.pse_epsilon * topt.pse_epsilon) > 0.25)
+    throw ConfigError(fmt::format("{}: diffusion: D dt / eps^2 = {:.3g} is above 1/4, where PSE steps become unstable; "
+                                  "reduce time.dt to at most {:.3g} or raise diffusion.epsilon",
+                                  c.file, topt.diffusivity * dt / (topt.pse_epsilon * topt.pse_epsilon),
+                                  0.25 * topt.pse_epsilon * topt.pse_epsilon / topt.diffusivity));
   if (options.threads > 0) omp_set_num_threads(options.threads);
   Transport<D> transport(*field, std::move(particles), topt, std::move(inflow));
 

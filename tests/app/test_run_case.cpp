@@ -273,3 +273,16 @@ method = "rsf+relax"
   EXPECT_THAT(failure_of<ConfigError>(dir, replace(piv_case, "insight_soapfilm.vec", "openpiv_exp1_001_b.txt")),
               HasSubstr("is in pixels; give field.pixel_size and field.frame_interval"));
 }
+
+TEST(RunCase, DiffusionFromTheCaseFileKeepsTheLedgerClosed) {
+  TempDir dir;
+  const std::string still = replace(small_swirl_case(), "period = 1.5", "period = 1.5\ngradient_amplitude = 0.05");
+  for (const char* method : {"random_walk", "pse"}) {
+    const auto s = run_text(dir, still + fmt::format("\n[diffusion]\nmethod = \"{}\"\ndiffusivity = 0.001\n", method), method);
+    EXPECT_LE(std::abs(s.residual), 1e-12 * s.initial) << method;
+    EXPECT_NEAR(s.in_domain, s.initial, 1e-12 * s.initial) << method;  // walls reflect, PSE conserves
+  }
+  // An unstable PSE step is refused before anything is written.
+  EXPECT_THAT(failure_of<ConfigError>(dir, still + "\n[diffusion]\nmethod = \"pse\"\ndiffusivity = 1.0\n"),
+              HasSubstr("diffusion: D dt / eps^2 = 7.11 is above 1/4"));
+}

@@ -44,6 +44,13 @@ struct FieldConfig {
   bool project = false;           ///< Helmholtz-Hodge projection of a gridded field
 };
 
+struct DiffusionConfig {
+  std::string method = "none";  ///< none | random_walk | pse
+  double diffusivity = 0;       ///< D (length^2 per time)
+  std::uint64_t seed = 1;       ///< random walk
+  double epsilon = 1.5;         ///< PSE kernel width over the particle spacing
+};
+
 struct RemeshConfig {
   std::size_t every = 0;  ///< steps between remeshings (0: never)
   double spacing = 0;     ///< lattice spacing (default: the seed spacing)
@@ -115,6 +122,7 @@ struct CaseConfig {
   double ambient_spacing = 0;
   TimeConfig time;
   RemeshConfig remesh;
+  DiffusionConfig diffusion;
   ReconstructionConfig reconstruction;
   OutputConfig output;
 };
