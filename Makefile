@@ -24,6 +24,7 @@ demo: build
 	@bash examples/01_swirl_2d/run.sh
 
 bench: build
+	@mkdir -p $(BUILD_DIR)/bench
 	@$(BUILD_DIR)/bin/partrans_bench --benchmark_out=$(BUILD_DIR)/bench/results.json --benchmark_out_format=json
 
 clean:
