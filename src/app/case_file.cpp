@@ -199,7 +199,8 @@ CaseConfig read_case_file(const std::string& path) {
   c.file = path;
   const fs::path base = fs::path(path).parent_path();
   const TableReader top(root, path, "",
-                        {"case", "field", "seed", "inflow", "ambient", "time", "remesh", "diffusion", "reconstruction", "output"});
+                        {"case", "field", "seed", "inflow", "ambient", "time", "remesh", "diffusion", "reconstruction", "average",
+                         "output"});
 
   const toml::table* case_table = top.subtable("case");
   if (!case_table) throw ConfigError(path + ": missing table [case] (with 'dimension')");
@@ -350,6 +351,20 @@ CaseConfig read_case_file(const std::string& path) {
         throw t.error("times", fmt::format("output time {} lies outside [start, end] = [{}, {}]", time, c.time.start, c.time.end));
     o.particles = t.boolean("particles", true);
     o.fields = t.boolean("fields", true);
+  }
+  if (const toml::table* avg = top.subtable("average")) {
+    const TableReader t(*avg, path, "average", {"start", "every", "window", "steady_tolerance"});
+    auto& a = c.average;
+    a.enabled = true;
+    a.start = t.number("start", c.time.start);
+    if (a.start < c.time.start || a.start >= c.time.end)
+      throw t.error("start", fmt::format("expected a time in [start, end) = [{}, {})", c.time.start, c.time.end));
+    a.every = t.count("every", 1);
+    a.window = t.count("window", 20);
+    if (a.every < 1) throw t.error("every", "expected at least 1 step");
+    if (a.window < 2) throw t.error("window", "expected at least 2 samples");
+    a.steady_tolerance = t.number("steady_tolerance", 0.0);
+    if (a.steady_tolerance < 0) throw t.error("steady_tolerance", "expected a relative change >= 0");
   }
   return c;
 }

@@ -20,6 +20,7 @@
 #include "partrans/core/perturbations.hpp"
 #include "partrans/core/profiles.hpp"
 #include "partrans/core/projection.hpp"
+#include "partrans/core/time_average.hpp"
 #include "partrans/core/transport.hpp"
 #include "partrans/io/atomic_file.hpp"
 #include "partrans/io/units.hpp"
@@ -395,7 +396,7 @@ RunSummary run(const CaseConfig& c, const RunOptions& options) {
   for (const auto& p : rc.probes) probes.push_back(make_vec<D>(p));
 
   const double span = c.time.end - c.time.start;
-  const auto steps = static_cast<std::size_t>(std::ceil(span / c.time.dt - 1e-9));
+  auto steps = static_cast<std::size_t>(std::ceil(span / c.time.dt - 1e-9));
   const double dt = span / double(steps);
   std::vector<char> write_at(steps + 1, 0);
   write_at[steps] = 1;
@@ -429,6 +430,8 @@ RunSummary run(const CaseConfig& c, const RunOptions& options) {
   if (ec) throw IoError(fmt::format("{}: cannot create the output folder: {}", summary.output, ec.message()));
   const fs::path out_dir(summary.output);
 
+  std::optional<TimeAverage> average;
+  if (c.average.enabled) average.emplace(out_grid.node_count(), c.average.window);
   io::PvdCollection particle_series, field_series;
   std::string ledger_csv =
       "step,time,particles,removed,emitted,initial,injected,outflow,invalid,relax,remesh,in_domain,residual,"
@@ -454,8 +457,13 @@ RunSummary run(const CaseConfig& c, const RunOptions& options) {
     if (c.output.fields) {
       const auto rec = reconstruct<D>(transport.particles(), GridTargets<D>{out_grid}, ropt);
       const std::string name = "field_" + tag + ".vti";
-      io::write_grid<D>((out_dir / name).string(), out_grid,
-                        {{"concentration", &rec.concentration, 1}, {"density", &rec.density, 1}});
+      std::vector<io::NamedArray> arrays = {{"concentration", &rec.concentration, 1}, {"density", &rec.density, 1}};
+      std::vector<double> mean;
+      if (average && average->samples()) {
+        mean = average->mean();
+        arrays.push_back({"mean_concentration", &mean, 1});
+      }
+      io::write_grid<D>((out_dir / name).string(), out_grid, arrays);
       field_series.add(t, name);
       field_series.write((out_dir / "field.pvd").string());
       note(name), note("field.pvd");
@@ -480,11 +488,21 @@ RunSummary run(const CaseConfig& c, const RunOptions& options) {
   };
   ledger_row(0, c.time.start, StepReport{});
   if (write_at[0]) write_outputs(0, c.time.start);
+  std::size_t since_average = 0;
   for (std::size_t s = 1; s <= steps; ++s) {
     const double t0 = c.time.start + double(s - 1) * dt;
     const double t1 = s == steps ? c.time.end : c.time.start + double(s) * dt;
     const StepReport report = transport.step(t0, dt);
     ledger_row(s, t1, report);
+    if (average && t1 >= c.average.start - 1e-9 * dt && since_average++ % c.average.every == 0) {
+      average->add(reconstruct<D>(transport.particles(), GridTargets<D>{out_grid}, ropt).concentration);
+      if (c.average.steady_tolerance > 0 && average->window_change() < c.average.steady_tolerance) {
+        summary.steady = true;
+        summary.steady_time = t1;
+        write_at[s] = 1;  // the last output, then stop
+        steps = s;
+      }
+    }
     if (write_at[s]) {
       write_outputs(s, t1);
       io::write_text_atomically((out_dir / "ledger.csv").string(), ledger_csv);
@@ -508,6 +526,8 @@ RunSummary run(const CaseConfig& c, const RunOptions& options) {
   summary.in_domain = l.in_domain;
   summary.residual = l.residual();
   summary.div_rel_rms = div_rel;
+  summary.steps = steps;
+  summary.average_samples = average ? average->samples() : 0;
   if (!options.quiet) {
     fmt::print("partrans: {} ({}D, {}), {} steps of {:.6g}, {} particles at the end, {:.2f} s\n", c.name, D,
                field->describe(), steps, dt, summary.particles, progress.seconds());
@@ -518,6 +538,11 @@ RunSummary run(const CaseConfig& c, const RunOptions& options) {
     fmt::print("  relax       {:+.12e}\n  remesh      {:+.12e}\n  in domain   {:+.12e}\n", summary.relax,
                summary.remesh, summary.in_domain);
     fmt::print("  residual    {:+.3e}  (initial + injected - outflow - no data + relax + remesh - in domain)\n", summary.residual);
+    if (average)
+      fmt::print("time average: {} samples from t = {:g}{}\n", average->samples(), c.average.start,
+                 summary.steady ? fmt::format("; steady at t = {:g} (window change {:.3e} < {:g})", summary.steady_time,
+                                              average->window_change(), c.average.steady_tolerance)
+                                : std::string(c.average.steady_tolerance > 0 ? "; not steady by the end" : ""));
     fmt::print("outputs in {}/\n", summary.output);
   }
   return summary;

@@ -12,6 +12,7 @@
 #include "partrans/app/case_config.hpp"
 #include "partrans/app/run_case.hpp"
 #include "partrans/core/error.hpp"
+#include "partrans/io/vtk_reader.hpp"
 #include "partrans/io/vtk_writer.hpp"
 
 namespace fs = std::filesystem;
@@ -285,4 +286,23 @@ TEST(RunCase, DiffusionFromTheCaseFileKeepsTheLedgerClosed) {
   // An unstable PSE step is refused before anything is written.
   EXPECT_THAT(failure_of<ConfigError>(dir, still + "\n[diffusion]\nmethod = \"pse\"\ndiffusivity = 1.0\n"),
               HasSubstr("diffusion: D dt / eps^2 = 7.11 is above 1/4"));
+}
+
+TEST(RunCase, SteadyReleaseEndsWhenTheAveragedFieldSettles) {
+  // A continuous jet (c = 1) and ambient fill (c = 0) into a uniform channel flow: after the
+  // domain has been swept once (2 time units) the field is steady.
+  TempDir dir;
+  const std::string text = replace(replace(channel_case(2), "end = 3.0", "end = 20.0"), "[output]",
+                                   "[average]\nstart = 2.5\nwindow = 10\nsteady_tolerance = 0.01\n[output]");
+  const auto s = run_text(dir, text);
+  EXPECT_TRUE(s.steady);
+  EXPECT_LT(s.steady_time, 10.0);
+  EXPECT_GT(s.steady_time, 2.5);
+  EXPECT_GE(s.average_samples, 20u);
+  EXPECT_LE(std::abs(s.residual), 1e-12 * s.injected);
+  // The averaged field is in the last output, and is about 1 inside the jet.
+  const auto last = dir.path() / "out" / fmt::format("field_{:06d}.vti", s.steps);
+  const auto mean = io::read_vtk_grid<2>(last.string(), "mean_concentration", 1);
+  EXPECT_NEAR(mean.values[mean.grid.linear_index({10, 5})], 1.0, 0.05);  // (1.0, 0.5): on the jet axis
+  EXPECT_NEAR(mean.values[mean.grid.linear_index({10, 1})], 0.0, 0.05);  // (1.0, 0.1): ambient
 }

@@ -108,6 +108,16 @@ struct OutputConfig {
   bool fields = true;
 };
 
+/// Time-averaged reconstruction for steady releases, and the criterion that ends a run once
+/// the averaged field no longer changes.
+struct AverageConfig {
+  bool enabled = false;
+  double start = 0;              ///< average from this time on
+  std::size_t every = 1;         ///< steps between samples
+  std::size_t window = 20;       ///< samples per window of the steady criterion
+  double steady_tolerance = 0;   ///< stop when two successive window means differ by less (0: never)
+};
+
 struct CaseConfig {
   std::string file;  ///< the case file, for messages
   std::string name;
@@ -125,6 +135,7 @@ struct CaseConfig {
   DiffusionConfig diffusion;
   ReconstructionConfig reconstruction;
   OutputConfig output;
+  AverageConfig average;
 };
 
 /// Reads and checks a case file. Throws ConfigError whose message starts with

@@ -26,7 +26,10 @@ struct Interrupted {
 struct RunSummary {
   std::string output;                ///< the folder written
   std::vector<std::string> files;    ///< every file written, relative to `output`
-  std::size_t steps = 0;
+  std::size_t steps = 0;             ///< steps run (fewer than planned when steady)
+  bool steady = false;               ///< the steady criterion of [average] ended the run
+  double steady_time = 0;
+  std::size_t average_samples = 0;
   double dt = 0;                     ///< the step used (end - start divided evenly)
   std::size_t particles = 0;         ///< at the end
   double div_rel_rms = 0;            ///< h rms(div u) / rms(|u|) over the output box at the start
