@@ -311,7 +311,7 @@ CaseConfig read_case_file(const std::string& path) {
   {
     const toml::table* rec = top.subtable("reconstruction");
     const TableReader t(rec ? *rec : empty, path, "reconstruction",
-                        {"method", "relax_factor", "kernel", "epsilon", "rsf_floor", "shape", "lower", "upper", "probes"});
+                        {"method", "relax_factor", "kernel", "epsilon", "rsf_floor", "volumes", "shape", "lower", "upper", "probes"});
     auto& r = c.reconstruction;
     r.method = t.choice("method", {"plain", "rsf", "relax", "rsf+relax"}, "plain");
     r.relax_factor = t.number("relax_factor", 1.0);
@@ -319,6 +319,9 @@ CaseConfig read_case_file(const std::string& path) {
     r.kernel = t.choice("kernel", {"m4", "wendland_c2", "wendland_c4", "gaussian", "m4prime"}, "m4");
     r.epsilon = t.positive("epsilon", 1.5);
     r.rsf_floor = t.positive("rsf_floor", 0.05);
+    r.volumes = t.choice("volumes", {"particle", "kernel"}, "particle");
+    if (r.volumes == "kernel" && r.method != "rsf" && r.method != "rsf+relax")
+      throw t.error("volumes", "kernel volumes are for the rsf methods (method = \"rsf\" or \"rsf+relax\")");
     r.shape = t.counts("shape", n);
     r.lower = t.numbers("lower", n);
     r.upper = t.numbers("upper", n);

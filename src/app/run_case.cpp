@@ -381,6 +381,7 @@ RunSummary run(const CaseConfig& c, const RunOptions& options) {
                 : rc.kernel == "gaussian" ? KernelType::gaussian : rc.kernel == "m4prime" ? KernelType::m4prime : KernelType::m4;
   ropt.epsilon = rc.epsilon * spacing;
   ropt.rsf_floor = rc.rsf_floor;
+  ropt.volumes = rc.volumes == "kernel" ? VolumeSource::kernel : VolumeSource::particle;
   for (int a = 0; a < D; ++a) ropt.periodic[a] = periodic[a], ropt.period[a] = domain.extent(a);
 
   const Box<D> out_box = rc.lower.empty() ? domain : make_box<D>(rc.lower, rc.upper);

@@ -301,3 +301,34 @@ TEST(Reconstruction, RsfIsSecondOrderPlainStopsAtTheLatticeSumFloor) {
     EXPECT_GT(e_plain[2], e_rsf[2]) << int(kernel);
   }
 }
+
+// Kernel-estimated volumes (1 / sum zeta) for rsf: exact on constants on an irregular cloud
+// whose particles carry no volumes, equal to the lattice volume inside a regular lattice, and
+// as good as the tracked volumes on a smooth field.
+TEST(Reconstruction, KernelEstimatedVolumesForRsf) {
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> jitter(-0.3, 0.3);
+  const double h = 0.02;
+  ParticleStore<2> cloud;
+  for (int i = 0; i < 50; ++i)
+    for (int j = 0; j < 50; ++j)
+      cloud.add({(i + 0.5 + jitter(rng)) * h, (j + 0.5 + jitter(rng)) * h}, 1.0 /* unknown: not used */, 2.5);
+  ReconstructionOptions ro;
+  ro.method = Method::rsf;
+  ro.volumes = VolumeSource::kernel;
+  ro.epsilon = 1.5 * h;
+  const std::vector<Vec<2>> probes = {{0.5, 0.5}, {0.31, 0.77}, {0.2, 0.2}};
+  const auto rec = reconstruct<2>(cloud, PointTargets<2>{probes}, ro);
+  for (double c : rec.concentration) EXPECT_NEAR(c, 2.5, 1e-12);
+  // On a regular lattice the estimated volumes sum to about the lattice volume: density ~ 1.
+  ParticleStore<2> lattice;
+  const Profile<2> hill{ProfileShape::gaussian, {0.5, 0.5}, 0.1, 1.0};
+  seed_lattice<2>(lattice, {{0, 0}, {1, 1}}, h, hill);
+  const auto k = reconstruct<2>(lattice, PointTargets<2>{probes}, ro);
+  ro.volumes = VolumeSource::particle;
+  const auto v = reconstruct<2>(lattice, PointTargets<2>{probes}, ro);
+  for (std::size_t i = 0; i < probes.size(); ++i) {
+    EXPECT_NEAR(k.density[i], 1.0, 0.01);
+    EXPECT_NEAR(k.concentration[i], v.concentration[i], 2e-3);
+  }
+}

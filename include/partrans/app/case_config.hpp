@@ -95,6 +95,7 @@ struct ReconstructionConfig {
   std::string kernel = "m4";
   double epsilon = 1.5;          ///< smoothing length over the particle spacing
   double rsf_floor = 0.05;
+  std::string volumes = "particle";  ///< rsf denominator volumes: particle | kernel
   std::vector<std::size_t> shape;  ///< output grid nodes (default from the spacing)
   std::vector<double> lower, upper;
   std::vector<std::vector<double>> probes;

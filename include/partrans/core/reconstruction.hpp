@@ -27,8 +27,16 @@ enum class Method { plain, rsf, relax, rsf_relax };
 constexpr bool uses_rsf(Method m) { return m == Method::rsf || m == Method::rsf_relax; }
 constexpr bool uses_relax(Method m) { return m == Method::relax || m == Method::rsf_relax; }
 
+/// The volumes in the rsf denominator: each particle's own (nominal v_p for rsf, current
+/// V_p for rsf+relax), or estimated from the particle distribution, v_p = 1 / sum_q zeta(x_p -
+/// x_q) (the SPH estimate, for particles whose volumes are not tracked). With `kernel`, rsf
+/// is c(x) = sum c_p v_p zeta / sum v_p zeta with the carried concentrations, so it is still
+/// exact on constants; the weights Gamma_p are not used.
+enum class VolumeSource { particle, kernel };
+
 struct ReconstructionOptions {
   Method method = Method::plain;
+  VolumeSource volumes = VolumeSource::particle;  ///< for rsf and rsf+relax
   KernelType kernel = KernelType::m4;
   double epsilon = 0;      ///< smoothing length eps (length), > 0
   double rsf_floor = 0.05; ///< minimum denominator for rsf, relative to full coverage (1)
@@ -41,55 +49,92 @@ struct Reconstruction {
   std::vector<double> density;
 };
 
+namespace detail {
+
+/// num[i] = sum_p a(p) zeta(x_i - x_p), den[i] = sum_p b(p) zeta(x_i - x_p) at every target,
+/// gathering per target in the cell list's fixed order (thread-count independent).
+template <int D, class K, class Targets, class A, class B>
+void gather(const ParticleStore<D>& particles, const CellList<D>& cells, const Targets& targets,
+            const ReconstructionOptions& opt, A&& a, B&& b, std::vector<double>& num, std::vector<double>& den) {
+  const double radius = K::support * opt.epsilon;
+  const auto n = static_cast<std::ptrdiff_t>(targets.size());
+  num.assign(targets.size(), 0.0);
+  den.assign(targets.size(), 0.0);
+#pragma omp parallel for schedule(dynamic, 256)
+  for (std::ptrdiff_t i = 0; i < n; ++i) {
+    const Vec<D> x = targets.point(static_cast<std::size_t>(i));
+    double sn = 0, sd = 0;
+    auto add_near = [&](const Vec<D>& xi) {
+      cells.for_each_near(xi, radius, [&](std::size_t p) {
+        Vec<D> dx;
+        for (int k = 0; k < D; ++k) dx[k] = xi[k] - particles.position[k][p];
+        const double w = K::template value<D>(dx, opt.epsilon);
+        if (w == 0) return;
+        sn += a(p) * w;
+        sd += b(p) * w;
+      });
+    };
+    // Periodic images of the target point that lie within the support of a boundary.
+    std::array<int, D> lo_shift{}, hi_shift{};
+    for (int k = 0; k < D; ++k)
+      if (opt.periodic[k]) lo_shift[k] = -1, hi_shift[k] = 1;
+    std::array<int, D> s = lo_shift;
+    for (;;) {
+      Vec<D> xi = x;
+      for (int k = 0; k < D; ++k) xi[k] += s[k] * opt.period[k];
+      add_near(xi);
+      int k = 0;
+      for (; k < D; ++k) {
+        if (++s[k] <= hi_shift[k]) break;
+        s[k] = lo_shift[k];
+      }
+      if (k == D) break;
+    }
+    num[i] = sn;
+    den[i] = sd;
+  }
+}
+
+template <int D>
+struct ParticleTargets {
+  const ParticleStore<D>& particles;
+  std::size_t size() const { return particles.size(); }
+  Vec<D> point(std::size_t p) const { return particles.point(p); }
+};
+
+}  // namespace detail
+
 /// Reconstructs at `targets.size()` points given by `targets.point(i)` (a Vec<D>).
 template <int D, class Targets>
 Reconstruction reconstruct(const ParticleStore<D>& particles, const Targets& targets,
                            const ReconstructionOptions& opt) {
   PARTRANS_REQUIRE(opt.epsilon > 0, ConfigError, "reconstruct: epsilon must be positive");
   Reconstruction out;
-  const std::size_t nt = targets.size();
-  out.concentration.assign(nt, 0.0);
-  out.density.assign(nt, 0.0);
   with_kernel(opt.kernel, [&](auto kernel) {
     using K = decltype(kernel);
-    const double radius = K::support * opt.epsilon;
-    const CellList<D> cells(particles.positions(), radius);
-    const bool current_volume = uses_relax(opt.method);
+    const CellList<D> cells(particles.positions(), K::support * opt.epsilon);
     const bool renormalise = uses_rsf(opt.method);
-    const auto n = static_cast<std::ptrdiff_t>(nt);
-#pragma omp parallel for schedule(dynamic, 256)
-    for (std::ptrdiff_t i = 0; i < n; ++i) {
-      const Vec<D> x = targets.point(static_cast<std::size_t>(i));
-      double num = 0, den = 0;
-      auto gather = [&](const Vec<D>& xi) {
-        cells.for_each_near(xi, radius, [&](std::size_t p) {
-          Vec<D> dx;
-          for (int a = 0; a < D; ++a) dx[a] = xi[a] - particles.position[a][p];
-          const double w = K::template value<D>(dx, opt.epsilon);
-          if (w == 0) return;
-          num += particles.weight[p] * w;
-          den += (current_volume ? std::exp(particles.log_volume[p]) : particles.nominal_volume[p]) * w;
-        });
-      };
-      // Periodic images of the target point that lie within the support of a boundary.
-      std::array<int, D> lo_shift{}, hi_shift{};
-      for (int a = 0; a < D; ++a)
-        if (opt.periodic[a]) lo_shift[a] = -1, hi_shift[a] = 1;
-      std::array<int, D> s = lo_shift;
-      for (;;) {
-        Vec<D> xi = x;
-        for (int a = 0; a < D; ++a) xi[a] += s[a] * opt.period[a];
-        gather(xi);
-        int a = 0;
-        for (; a < D; ++a) {
-          if (++s[a] <= hi_shift[a]) break;
-          s[a] = lo_shift[a];
-        }
-        if (a == D) break;
-      }
-      out.density[i] = den;
-      out.concentration[i] = renormalise ? (den > opt.rsf_floor ? num / den : 0.0) : num;
+    std::vector<double> num;
+    if (renormalise && opt.volumes == VolumeSource::kernel) {
+      // Volumes from the particle distribution: 1 / (number density at each particle).
+      std::vector<double> ones, density;
+      detail::gather<D, K>(particles, cells, detail::ParticleTargets<D>{particles}, opt, [](std::size_t) { return 1.0; },
+                           [](std::size_t) { return 0.0; }, density, ones);
+      std::vector<double> volume(particles.size());
+      for (std::size_t p = 0; p < volume.size(); ++p) volume[p] = 1.0 / density[p];  // > 0: the particle itself counts
+      detail::gather<D, K>(
+          particles, cells, targets, opt, [&](std::size_t p) { return particles.concentration[p] * volume[p]; },
+          [&](std::size_t p) { return volume[p]; }, num, out.density);
+    } else {
+      const bool current_volume = uses_relax(opt.method);
+      detail::gather<D, K>(
+          particles, cells, targets, opt, [&](std::size_t p) { return particles.weight[p]; },
+          [&](std::size_t p) { return current_volume ? std::exp(particles.log_volume[p]) : particles.nominal_volume[p]; },
+          num, out.density);
     }
+    out.concentration.resize(num.size());
+    for (std::size_t i = 0; i < num.size(); ++i)
+      out.concentration[i] = renormalise ? (out.density[i] > opt.rsf_floor ? num[i] / out.density[i] : 0.0) : num[i];
   });
   return out;
 }
