@@ -20,8 +20,7 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
-from vtkmodules.util.numpy_support import vtk_to_numpy  # noqa: E402
-from vtkmodules.vtkIOXML import vtkXMLImageDataReader  # noqa: E402
+from partrans_fields import read_image_2d  # noqa: E402
 
 METHOD_ORDER = ["plain", "rsf", "relax", "rsf+relax", "remesh", "remesh+relax", "projection"]
 
@@ -59,17 +58,8 @@ def convergence(rows, out):
 
 
 def read_map(path):
-    reader = vtkXMLImageDataReader()
-    reader.SetFileName(str(path))
-    reader.Update()
-    image = reader.GetOutput()
-    nx, ny, _ = image.GetDimensions()
-    ox, oy, _ = image.GetOrigin()
-    dx, dy, _ = image.GetSpacing()
-    pd = image.GetPointData()
-    c = vtk_to_numpy(pd.GetArray("concentration")).reshape(ny, nx)
-    e = vtk_to_numpy(pd.GetArray("exact")).reshape(ny, nx)
-    return (ox, ox + dx * (nx - 1), oy, oy + dy * (ny - 1)), c, e
+    extent, _, _, data = read_image_2d(path, "concentration", "exact")
+    return extent, data["concentration"], data["exact"]
 
 
 def maps(out):

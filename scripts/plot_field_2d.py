@@ -12,35 +12,13 @@ import argparse
 import math
 import pathlib
 import tomllib
-import xml.etree.ElementTree as ET
 
 import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
-from vtkmodules.util.numpy_support import vtk_to_numpy  # noqa: E402
-from vtkmodules.vtkIOXML import vtkXMLImageDataReader  # noqa: E402
-
-
-def fields(output: pathlib.Path):
-    """(time, path) of every field output, in time order."""
-    entries = ET.parse(output / "field.pvd").getroot().find("Collection")
-    return sorted((float(e.get("timestep")), output / e.get("file")) for e in entries)
-
-
-def read_vti(path: pathlib.Path):
-    reader = vtkXMLImageDataReader()
-    reader.SetFileName(str(path))
-    reader.Update()
-    image = reader.GetOutput()
-    nx, ny, _ = image.GetDimensions()
-    ox, oy, _ = image.GetOrigin()
-    dx, dy, _ = image.GetSpacing()
-    c = vtk_to_numpy(image.GetPointData().GetArray("concentration")).reshape(ny, nx)
-    x = ox + dx * np.arange(nx)
-    y = oy + dy * np.arange(ny)
-    return x, y, c
+from partrans_fields import read_image_2d, series  # noqa: E402
 
 
 def profile(conc: dict, x, y):
@@ -67,12 +45,13 @@ def main():
     conc = case["seed"]["concentration"]
     if "profile" not in conc:
         raise SystemExit(f"{args.case}: the exact solution needs a named profile in [seed.concentration]")
-    series = fields(args.output)
-    t, path = series[-1]
-    x, y, c = read_vti(path)
+    outputs = series(args.output / "field.pvd")
+    t, path = outputs[-1]
+    _, x, y, data = read_image_2d(path, "concentration")
+    c = data["concentration"]
     # The most deformed state of a time-reversing flow: the output nearest half the end time.
-    t_mid, mid_path = min(series, key=lambda e: abs(e[0] - 0.5 * t))
-    c_mid = read_vti(mid_path)[2]
+    t_mid, mid_path = min(outputs, key=lambda e: abs(e[0] - 0.5 * t))
+    c_mid = read_image_2d(mid_path, "concentration")[3]["concentration"]
     X, Y = np.meshgrid(x, y)
     exact = profile(conc, X, Y)
     err = c - exact

@@ -10,29 +10,18 @@ python3-numpy and python3-matplotlib.
 import argparse
 import csv
 import pathlib
-import xml.etree.ElementTree as ET
 
 import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-from vtkmodules.util.numpy_support import vtk_to_numpy  # noqa: E402
-from vtkmodules.vtkIOXML import vtkXMLImageDataReader  # noqa: E402
+from partrans_fields import read_image_2d, series  # noqa: E402
 
 
 def last_field(run: pathlib.Path):
-    entries = ET.parse(run / "field.pvd").getroot().find("Collection")
-    last = max(entries, key=lambda e: float(e.get("timestep")))
-    reader = vtkXMLImageDataReader()
-    reader.SetFileName(str(run / last.get("file")))
-    reader.Update()
-    image = reader.GetOutput()
-    nx, ny, _ = image.GetDimensions()
-    ox, oy, _ = image.GetOrigin()
-    dx, dy, _ = image.GetSpacing()
-    c = vtk_to_numpy(image.GetPointData().GetArray("concentration")).reshape(ny, nx)
-    return float(last.get("timestep")), (ox, ox + dx * (nx - 1), oy, oy + dy * (ny - 1)), c
+    t, path = series(run / "field.pvd")[-1]
+    extent, _, _, data = read_image_2d(path, "concentration")
+    return t, extent, data["concentration"]
 
 
 def mass_change(run: pathlib.Path):
