@@ -424,7 +424,6 @@ RunSummary run(const CaseConfig& c, const RunOptions& options) {
   // ---- Outputs. ----
   RunSummary summary;
   summary.output = options.output.empty() ? c.output.directory : options.output;
-  summary.steps = steps;
   summary.dt = dt;
   std::error_code ec;
   fs::create_directories(summary.output, ec);

@@ -139,9 +139,8 @@ private:
 
   /// Steps a transport in `field` to T/2 and T, calling `at_output(particles, t, seconds)`.
   template <class F>
-  void transport(const VelocityField<D>& field, double h, double dt, std::size_t steps, TransportOptions topt,
+  void transport(const VelocityField<D>& field, double h, double dt, TransportOptions topt,
                  F&& at_output) {
-    (void)steps;
     ParticleStore<D> particles;
     seed_lattice<D>(particles, exact_->domain(), h, spec_.c0);
     Transport<D> tr(field, std::move(particles), topt);
@@ -167,7 +166,7 @@ private:
     // One transport with relaxed weights for plain, rsf, relax and rsf+relax.
     TransportOptions relaxed;
     relaxed.method = Method::relax;
-    transport(field, h, dt, steps, relaxed, [&](const ParticleStore<D>& ps, double t, double seconds) {
+    transport(field, h, dt, relaxed, [&](const ParticleStore<D>& ps, double t, double seconds) {
       ParticleStore<D> frozen = ps;  // plain weights: the c_p v_p they were created with
       for (std::size_t k = 0; k < frozen.size(); ++k) frozen.weight[k] = frozen.concentration[k] * frozen.nominal_volume[k];
       reconstruct_and_record(frozen, Method::plain, "plain", p, div_rel, n, h, t, seconds);
@@ -181,13 +180,13 @@ private:
       r.method = relax ? Method::relax : Method::plain;
       r.remesh_every = kRemeshEvery;
       r.remesh_spacing = h;
-      transport(field, h, dt, steps, r, [&](const ParticleStore<D>& ps, double t, double seconds) {
+      transport(field, h, dt, r, [&](const ParticleStore<D>& ps, double t, double seconds) {
         reconstruct_and_record(ps, Method::plain, relax ? "remesh+relax" : "remesh", p, div_rel, n, h, t, seconds);
       });
     }
     // The projected field, for the gridded divergence errors.
     if (projected) {
-      transport(*projected, h, dt, steps, TransportOptions{}, [&](const ParticleStore<D>& ps, double t, double seconds) {
+      transport(*projected, h, dt, TransportOptions{}, [&](const ParticleStore<D>& ps, double t, double seconds) {
         reconstruct_and_record(ps, Method::plain, "projection", p, div_rel, n, h, t, seconds);
       });
     }
