@@ -344,7 +344,7 @@ CaseConfig read_case_file(const std::string& path) {
   }
   {
     const toml::table* out = top.subtable("output");
-    const TableReader t(out ? *out : empty, path, "output", {"directory", "every", "times", "particles", "fields"});
+    const TableReader t(out ? *out : empty, path, "output", {"directory", "every", "times", "particles", "fields", "steady_reference"});
     auto& o = c.output;
     o.directory = t.string("directory", "output");
     o.every = t.count("every", 0);
@@ -354,6 +354,9 @@ CaseConfig read_case_file(const std::string& path) {
         throw t.error("times", fmt::format("output time {} lies outside [start, end] = [{}, {}]", time, c.time.start, c.time.end));
     o.particles = t.boolean("particles", true);
     o.fields = t.boolean("fields", true);
+    o.steady_reference = t.boolean("steady_reference", false);
+    if (o.steady_reference && c.inflow.empty() && c.ambient_faces.empty())
+      throw t.error("steady_reference", "needs at least one [[inflow]] patch or [ambient] face to trace back to");
   }
   if (const toml::table* avg = top.subtable("average")) {
     const TableReader t(*avg, path, "average", {"start", "every", "window", "steady_tolerance"});

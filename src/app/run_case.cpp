@@ -20,6 +20,7 @@
 #include "partrans/core/perturbations.hpp"
 #include "partrans/core/profiles.hpp"
 #include "partrans/core/projection.hpp"
+#include "partrans/core/steady_reference.hpp"
 #include "partrans/core/time_average.hpp"
 #include "partrans/core/transport.hpp"
 #include "partrans/io/atomic_file.hpp"
@@ -391,8 +392,9 @@ RunSummary run(const CaseConfig& c, const RunOptions& options) {
                                     : rc.shape[a];
   const Grid<D> out_grid = Grid<D>::uniform(out_box, out_shape);
   // How divergent the field is where the tracer is reconstructed, at the start.
-  const double div_rel =
-      divergence_stats<D>(*field, HaltonTargets<D>{out_box}, c.time.start, out_grid.axis(0).spacing()).relative_rms;
+  const DivergenceStats div_stats =
+      divergence_stats<D>(*field, HaltonTargets<D>{out_box}, c.time.start, out_grid.axis(0).spacing());
+  const double div_rel = div_stats.relative_rms;
   std::vector<Vec<D>> probes;
   for (const auto& p : rc.probes) probes.push_back(make_vec<D>(p));
 
@@ -486,6 +488,18 @@ RunSummary run(const CaseConfig& c, const RunOptions& options) {
                               l.injected.value(), l.outflow.value(), l.invalid.value(), l.relax.value(), l.remesh.value(), l.in_domain,
                               l.residual(), r.min_volume_ratio, r.max_volume_ratio, progress.seconds());
   };
+  if (c.output.steady_reference) {
+    // Traced back for up to 20 crossings of the domain's diagonal at the rms speed; a node
+    // that has not left by then (a stagnant corner) gets the ambient concentration, as do
+    // nodes reached through faces without a patch.
+    double diagonal = 0;
+    for (int a = 0; a < D; ++a) diagonal += domain.extent(a) * domain.extent(a);
+    const double max_time = div_stats.rms_speed > 0 ? 20 * std::sqrt(diagonal) / div_stats.rms_speed : span;
+    const auto ref = backward_characteristics<D>(*field, patches, GridTargets<D>{out_grid}, dt, max_time,
+                                                 c.ambient_concentration);
+    io::write_grid<D>((out_dir / "reference.vti").string(), out_grid, {{"reference_concentration", &ref, 1}});
+    note("reference.vti");
+  }
   ledger_row(0, c.time.start, StepReport{});
   if (write_at[0]) write_outputs(0, c.time.start);
   std::size_t since_average = 0;

@@ -306,3 +306,30 @@ TEST(RunCase, SteadyReleaseEndsWhenTheAveragedFieldSettles) {
   EXPECT_NEAR(mean.values[mean.grid.linear_index({10, 5})], 1.0, 0.05);  // (1.0, 0.5): on the jet axis
   EXPECT_NEAR(mean.values[mean.grid.linear_index({10, 1})], 0.0, 0.05);  // (1.0, 0.1): ambient
 }
+
+TEST(RunCase, SteadyReferenceTracesEachNodeBackToItsPatch) {
+  // In the uniform channel, the backward characteristic of a node is the horizontal line
+  // through it: c = 1 where it meets the jet disc (|y - 0.5| < 0.2), 0 elsewhere. Nodes on
+  // the disc's edge (y = 0.3, 0.7) may go either way by round-off and are not checked.
+  TempDir dir;
+  const std::string text = replace(replace(channel_case(2), "end = 3.0", "end = 0.1"), "particles = false",
+                                   "particles = false\nsteady_reference = true");
+  const auto s = run_text(dir, text);
+  EXPECT_THAT(s.files, ::testing::Contains("reference.vti"));
+  const auto ref = io::read_vtk_grid<2>((dir.path() / "out" / "reference.vti").string(), "reference_concentration", 1);
+  for (std::size_t j = 0; j < 11; ++j)
+    for (std::size_t i = 0; i < 21; ++i) {
+      if (j == 3 || j == 7) continue;
+      const double expected = j > 3 && j < 7 ? 1.0 : 0.0;
+      EXPECT_EQ(ref.values[ref.grid.linear_index({i, j})], expected) << "node (" << i << ", " << j << ")";
+    }
+}
+
+TEST(RunCase, SteadyReferenceNeedsAPatch) {
+  TempDir dir;
+  EXPECT_THAT(failure_of<ConfigError>(dir, "[case]\ndimension = 2\n[field]\nflow = \"uniform\"\nlower = [0, 0]\n"
+                                           "upper = [1, 1]\nvelocity = [1, 0]\n[seed]\nspacing = 0.1\n"
+                                           "[seed.concentration]\nvalue = 1\n[time]\ndt = 0.1\nend = 1\n"
+                                           "[output]\nsteady_reference = true\n"),
+              HasSubstr("output.steady_reference"));
+}

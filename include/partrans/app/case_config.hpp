@@ -107,6 +107,9 @@ struct OutputConfig {
   std::vector<double> times;
   bool particles = true;
   bool fields = true;
+  /// Also write reference.vti: the steady pure-advection answer c_in(X_back(x)) on the
+  /// reconstruction grid, by backward characteristics from the inflow and ambient patches.
+  bool steady_reference = false;
 };
 
 /// Time-averaged reconstruction for steady releases, and the criterion that ends a run once

@@ -19,28 +19,31 @@ std::vector<double> backward_characteristics(const VelocityField<D>& field, cons
                                              const Targets& targets, double dt, double max_time,
                                              double outside = 0.0) {
   const Box<D> box = field.domain();
-  ParticleStore<D> pts;
-  pts.reserve(targets.size());
-  for (std::size_t i = 0; i < targets.size(); ++i) pts.add(targets.point(i), 1.0, 0.0);
+  // Only the points still inside are traced: each step costs what is left, so a few points
+  // in a stagnant corner do not make the whole set run to max_time.
+  ParticleStore<D> active;
+  active.reserve(targets.size());
+  std::vector<std::size_t> target_of;  // active particle -> target index
+  target_of.reserve(targets.size());
+  for (std::size_t i = 0; i < targets.size(); ++i) {
+    active.add(targets.point(i), 1.0, 0.0);
+    target_of.push_back(i);
+  }
   std::vector<double> c(targets.size(), outside);
-  std::vector<char> done(targets.size(), 0);
-  // Positions of the points still inside, traced in steps of dt; a point that leaves gets the
-  // concentration at the face point where its last step crossed (linear between the steps).
   Integrator<D> rk4(TimeScheme::rk4);
-  std::vector<Vec<D>> before(targets.size());
+  std::vector<Vec<D>> before;
+  std::vector<char> keep;
   const auto steps = static_cast<std::size_t>(std::ceil(max_time / dt));
-  for (std::size_t s = 0; s < steps; ++s) {
-    for (std::size_t i = 0; i < pts.size(); ++i) before[i] = pts.point(i);
-    rk4.step(field, pts, 0.0, -dt);
-    bool any_left = false;
-    for (std::size_t i = 0; i < pts.size(); ++i) {
-      if (done[i]) continue;
-      const Vec<D> x = pts.point(i);
-      if (box.contains(x)) {
-        any_left = true;
-        continue;
-      }
-      // Where the segment before -> x first crosses a face.
+  for (std::size_t s = 0; s < steps && active.size() > 0; ++s) {
+    before.resize(active.size());
+    for (std::size_t i = 0; i < active.size(); ++i) before[i] = active.point(i);
+    rk4.step(field, active, 0.0, -dt);
+    keep.assign(active.size(), 1);
+    for (std::size_t i = 0; i < active.size(); ++i) {
+      const Vec<D> x = active.point(i);
+      if (box.contains(x)) continue;
+      keep[i] = 0;
+      // Where the segment before -> x first crosses a face (linear between the steps).
       double frac = 1;
       int axis = -1;
       bool upper = false;
@@ -54,22 +57,19 @@ std::vector<double> backward_characteristics(const VelocityField<D>& field, cons
           if (f < frac) frac = f, axis = a, upper = true;
         }
       }
-      done[i] = 1;
       if (axis < 0) continue;
       const Vec<D> hit = before[i] + frac * (x - before[i]);
       for (const auto& p : patches)
         if (p.axis == axis && p.upper_side == upper && p.covers(hit)) {
-          c[i] = p.concentration;
+          c[target_of[i]] = p.concentration;
           break;
         }
-      // Keep it still so it does not wander outside the field's definition.
-      for (int a = 0; a < D; ++a) pts.position[a][i] = std::clamp(hit[a], box.lower[a], box.upper[a]);
     }
-    // Points done are frozen at their face point; the velocity there does not matter.
-    for (std::size_t i = 0; i < pts.size(); ++i)
-      if (done[i])
-        for (int a = 0; a < D; ++a) pts.position[a][i] = std::clamp(pts.position[a][i], box.lower[a], box.upper[a]);
-    if (!any_left) break;
+    std::size_t kept = 0;
+    for (std::size_t i = 0; i < target_of.size(); ++i)
+      if (keep[i]) target_of[kept++] = target_of[i];
+    target_of.resize(kept);
+    active.compact(keep);
   }
   return c;
 }
