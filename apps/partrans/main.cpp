@@ -45,6 +45,10 @@ int main(int argc, char** argv) {
   CLI::App* run = app.add_subcommand("run", "Run a case file and write its outputs");
   run->add_option("case", case_file, "Case file (TOML), see docs/case-file.md")->required();
   run->add_option("-o,--output", output, "Output folder (default: the case's output.directory)");
+  std::vector<std::string> overrides;
+  run->add_option("-s,--set", overrides,
+                  "KEY=VALUE replacing a case-file setting, e.g. reconstruction.method=rsf (repeatable; VALUE is TOML, "
+                  "or a string)");
   run->add_option("-t,--threads", threads, "OpenMP threads (default: all cores)")->check(CLI::PositiveNumber);
 
   bool quick = false;
@@ -77,7 +81,7 @@ int main(int argc, char** argv) {
 
   try {
     if (run->parsed()) {
-      const auto config = partrans::app::read_case_file(case_file);
+      const auto config = partrans::app::read_case_file(case_file, overrides);
       std::signal(SIGINT, on_signal);
       std::signal(SIGTERM, on_signal);
       partrans::app::run_case(config, {output, threads, false, &interrupted});

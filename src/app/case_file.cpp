@@ -184,9 +184,45 @@ void read_concentration(const TableReader& t, ConcentrationConfig& c, int d, con
   }
 }
 
+/// Applies `section.key=value` overrides from the command line to the parsed file. The value
+/// is TOML (`0.5`, `true`, `[1, 2]`, `"text"`); anything that does not parse as TOML is taken
+/// as a string, so `reconstruction.method=rsf+relax` needs no quotes.
+void apply_overrides(toml::table& root, const std::vector<std::string>& overrides) {
+  for (const std::string& item : overrides) {
+    const auto eq = item.find('=');
+    if (eq == std::string::npos || eq == 0)
+      throw ConfigError(fmt::format("--set {}: expected KEY=VALUE, as in reconstruction.method=rsf", item));
+    const std::string key = item.substr(0, eq), text = item.substr(eq + 1);
+    std::vector<std::string> path;
+    for (std::size_t from = 0;;) {
+      const auto dot = key.find('.', from);
+      path.push_back(key.substr(from, dot - from));
+      if (dot == std::string::npos) break;
+      from = dot + 1;
+    }
+    if (std::any_of(path.begin(), path.end(), [](const std::string& s) { return s.empty(); }))
+      throw ConfigError(fmt::format("--set {}: empty part in the key '{}'", item, key));
+    toml::table* table = &root;
+    for (std::size_t k = 0; k + 1 < path.size(); ++k) {
+      toml::node* node = table->get(path[k]);
+      if (!node) node = table->insert(path[k], toml::table{}).first->second.as_table();
+      if (!node->is_table())
+        throw ConfigError(fmt::format("--set {}: '{}' is not a table in the case file", item, path[k]));
+      table = node->as_table();
+    }
+    toml::table parsed;
+    try {
+      parsed = toml::parse("v = " + text);
+    } catch (const toml::parse_error&) {
+      parsed.insert("v", text);
+    }
+    table->insert_or_assign(path.back(), *parsed.get("v"));
+  }
+}
+
 }  // namespace
 
-CaseConfig read_case_file(const std::string& path) {
+CaseConfig read_case_file(const std::string& path, const std::vector<std::string>& overrides) {
   toml::table root;
   try {
     root = toml::parse_file(path);
@@ -195,6 +231,7 @@ CaseConfig read_case_file(const std::string& path) {
     if (b.line == 0) throw ConfigError(fmt::format("{}: cannot read the case file: {}", path, e.description()));
     throw ConfigError(fmt::format("{}:{}:{}: not valid TOML: {}", path, b.line, b.column, e.description()));
   }
+  apply_overrides(root, overrides);
   CaseConfig c;
   c.file = path;
   const fs::path base = fs::path(path).parent_path();

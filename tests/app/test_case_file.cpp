@@ -154,3 +154,34 @@ TEST(CaseFile, FilePatternsExpandToASortedSeries) {
   EXPECT_THAT(c.field.files[2], ::testing::EndsWith("piv_0010.vec"));
   EXPECT_THAT(error_of(replace(base, "piv_*.vec", "nothing_*.vec")), HasSubstr("no file matches the pattern 'nothing_*.vec'"));
 }
+
+TEST(CaseFile, CommandLineSettingsReplaceAndAddKeys) {
+  TempDir dir;
+  const auto path = dir.file("case.toml", small_swirl_case());
+  const auto c = read_case_file(path, {"reconstruction.method=rsf+relax", "reconstruction.epsilon=2",
+                                       "diffusion.method=\"random_walk\"", "diffusion.diffusivity=1e-4",
+                                       "output.particles=false"});
+  EXPECT_EQ(c.reconstruction.method, "rsf+relax");  // a bare word is a string
+  EXPECT_DOUBLE_EQ(c.reconstruction.epsilon, 2.0);
+  EXPECT_EQ(c.diffusion.method, "random_walk");     // a table the file did not have
+  EXPECT_DOUBLE_EQ(c.diffusion.diffusivity, 1e-4);
+  EXPECT_FALSE(c.output.particles);
+}
+
+TEST(CaseFile, CommandLineSettingsAreCheckedLikeTheFile) {
+  TempDir dir;
+  const auto path = dir.file("case.toml", small_swirl_case());
+  auto message = [&](const std::string& setting) {
+    try {
+      read_case_file(path, {setting});
+    } catch (const ConfigError& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  EXPECT_THAT(message("reconstruction.methd=rsf"), HasSubstr("unknown key 'methd' in [reconstruction]"));
+  EXPECT_THAT(message("reconstruction.method=best"), HasSubstr("reconstruction.method"));
+  EXPECT_THAT(message("reconstruction"), HasSubstr("--set reconstruction: expected KEY=VALUE"));
+  EXPECT_THAT(message("time.dt.x=1"), HasSubstr("'dt' is not a table"));
+  EXPECT_THAT(message("time..dt=1"), HasSubstr("empty part"));
+}

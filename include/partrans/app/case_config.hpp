@@ -144,6 +144,8 @@ struct CaseConfig {
 
 /// Reads and checks a case file. Throws ConfigError whose message starts with
 /// "FILE:LINE:" (or "FILE:") and names the key, e.g. an unknown key with the valid ones.
-CaseConfig read_case_file(const std::string& path);
+/// `overrides`: `section.key=value` settings that replace (or add to) the file's, as given
+/// with `partrans run --set`.
+CaseConfig read_case_file(const std::string& path, const std::vector<std::string>& overrides = {});
 
 }  // namespace partrans::app
