@@ -23,9 +23,10 @@ test: build
 demo: build
 	@bash examples/01_swirl_2d/run.sh
 
+# Benchmarks and their peers (SciPy, PySPH): build/bench/results.json and the tables of
+# docs/performance.md (bench/run_bench.py; about 15-20 minutes on 2 cores, best on an idle machine).
 bench: build
-	@mkdir -p $(BUILD_DIR)/bench
-	@$(BUILD_DIR)/bin/partrans_bench --benchmark_out=$(BUILD_DIR)/bench/results.json --benchmark_out_format=json
+	@/usr/bin/python3 bench/run_bench.py --build-dir $(BUILD_DIR)
 
 clean:
 	rm -rf build build-dev build-asan

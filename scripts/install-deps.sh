@@ -15,6 +15,7 @@ packages=(
   libnetcdf-dev          # NetCDF (CF) velocity fields: reader and writer (partrans_io)
   libgtest-dev libgmock-dev libbenchmark-dev
   python3-matplotlib python3-numpy python3-vtk9   # example pictures (/usr/bin/python3)
+  python3-scipy python3-pysph   # jet comparison (examples/04) and the benchmarks' peers (bench/peers/)
 )
 
 missing=()

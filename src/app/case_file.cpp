@@ -336,8 +336,10 @@ CaseConfig read_case_file(const std::string& path, const std::vector<std::string
     c.diffusion.diffusivity = c.diffusion.method == "none" ? t.number("diffusivity", 0.0) : t.positive("diffusivity");
     c.diffusion.seed = t.count("seed", 1);
     c.diffusion.epsilon = t.positive("epsilon", 1.5);
-    if (t.has("seed") && c.diffusion.method != "random_walk") throw t.error("seed", "only with method = \"random_walk\"");
-    if (t.has("epsilon") && c.diffusion.method != "pse") throw t.error("epsilon", "only with method = \"pse\"");
+    // With method = "none" the other keys are kept but unused, so that diffusion can be
+    // switched off (e.g. with --set diffusion.method=none) without editing them out.
+    if (t.has("seed") && c.diffusion.method == "pse") throw t.error("seed", "only with method = \"random_walk\"");
+    if (t.has("epsilon") && c.diffusion.method == "random_walk") throw t.error("epsilon", "only with method = \"pse\"");
   }
   if (const toml::table* remesh = top.subtable("remesh")) {
     const TableReader t(*remesh, path, "remesh", {"every", "spacing"});

@@ -556,7 +556,10 @@ RunSummary run(const CaseConfig& c, const RunOptions& options) {
       fmt::print("time average: {} samples from t = {:g}{}\n", average->samples(), c.average.start,
                  summary.steady ? fmt::format("; steady at t = {:g} (window change {:.3e} < {:g})", summary.steady_time,
                                               average->window_change(), c.average.steady_tolerance)
-                                : std::string(c.average.steady_tolerance > 0 ? "; not steady by the end" : ""));
+                                : c.average.steady_tolerance > 0
+                                    ? fmt::format("; not steady by the end (last window change {:.3e} >= {:g})",
+                                                  average->window_change(), c.average.steady_tolerance)
+                                    : std::string());
     fmt::print("outputs in {}/\n", summary.output);
   }
   return summary;

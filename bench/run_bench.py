@@ -1,0 +1,657 @@
+"""Runs partrans's benchmarks and their peers, writes build/bench/results.json, and regenerates
+the tables of docs/performance.md from it.
+
+    /usr/bin/python3 bench/run_bench.py            # what `make bench` runs (about 15-20 min on 2 cores)
+    /usr/bin/python3 bench/run_bench.py --quick    # small sizes, checks the pipeline; docs untouched
+    /usr/bin/python3 bench/run_bench.py --no-docs
+    /usr/bin/python3 bench/run_bench.py --filter 'Reconstruct|pysph'
+    /usr/bin/python3 bench/run_bench.py --docs-only   # tables again from an existing results.json
+
+Runs, in order: build/bin/partrans_bench (advection, reconstruction, STREAM triad; medians of
+repetitions), build/bin/partrans_memory, the peers' agreement checks against
+build/bin/partrans_bench_check (bench/peers/*.py; a peer that disagrees is not timed), then
+the peers' timings on the same inputs as partrans's benchmarks.
+
+results.json is a list of figures, each {name, value, unit, parameters, machine}: one per
+measured or derived number, with the machine as read at run time. The tables in
+docs/performance.md between <!-- bench:NAME --> and <!-- /bench:NAME --> are rewritten from
+results.json only, and only after a full run without --filter.
+"""
+import argparse
+import datetime
+import json
+import os
+import platform
+import re
+import shutil
+import statistics
+import subprocess
+import sys
+import tempfile
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+DOCS = ROOT / "docs" / "performance.md"
+PEERS = ROOT / "bench" / "peers"
+PYTHON = "/usr/bin/python3"
+
+# ---------------------------------------------------------------------------------------------
+# Work per particle-step and per kernel evaluation, counted from the algorithms (not measured).
+#
+# RK4 step with volumes: the compulsory memory traffic is reading and writing each particle's
+# three coordinates and ln V once per step, 8 doubles. Any implementation moves at least this
+# much (the present integrator makes more passes over its scratch arrays); the field's nodes
+# are not counted, as particles in lattice order reuse them from cache. So the share of STREAM
+# bandwidth computed from it is a lower bound on the bandwidth a step uses.
+ADVECTION_BYTES_PER_PARTICLE_STEP = 8 * 8
+
+
+def trilinear_evaluation_flops():
+    """Floating-point operations of one trilinear evaluation of 3 velocity components and the
+    divergence at a point."""
+    wrap = 3 * 4            # per axis: (x - lo) / period, floor, x - period * floor(...)
+    locate = 3 * 3          # per axis: s = (x - x_i) / h (2), 1 - s (1)
+    weights = 8 * 2         # 8 corner weights, products of three 1D weights
+    value = 3 * 8 * 2       # 3 components, 8 corners, multiply and add
+    divergence = 3 * (8 * 2 + 8 * 2)  # per axis a: 8 derivative weights, then d u_a / d x_a
+    return wrap + locate + weights + value + divergence
+
+
+def rk4_flops_per_particle_step():
+    """Four evaluations, the three stage positions x + h k (3 coordinates, multiply and add), the
+    four accumulations of k and div u into the weighted sum (4 values, multiply and add), the
+    final update of x and ln V (4 values, multiply and add)."""
+    return 4 * trilinear_evaluation_flops() + 3 * 3 * 2 + 4 * 4 * 2 + 4 * 2
+
+
+# One kernel evaluation in the reconstruction's gather loop, for a particle within the support:
+# dx (3), |dx|^2 (5), sqrt (1), q = r / eps (1), the profile (M4 about 6, Wendland C2 about 7;
+# counted as 6), eps^-3 times the normalisation (3), the two accumulations num += a w, den += b w
+# (4). Its operands (3 coordinates, the weight and the volume, the cell list's index: 6 x 8 bytes)
+# come from cache: the particles of neighbouring nodes overlap, so the reconstruction is bound
+# by the arithmetic and the neighbour loop, not by memory bandwidth, and no share of STREAM is
+# given for it.
+FLOPS_PER_KERNEL_EVAL = 3 + 5 + 1 + 1 + 6 + 3 + 4
+BYTES_PER_KERNEL_EVAL = 6 * 8
+
+# Arguments of benchmarks registered without ArgNames, by family prefix: bench_advection.cpp's
+# convention (particles per axis, threads, grid nodes per axis).
+POSITIONAL_ARGS = {"Rk4": ("per_axis", "threads", "grid")}
+# Other spellings of those arguments, for benchmarks registered with ArgNames.
+ARG_ALIASES = {"particles_per_axis": "per_axis", "grid_nodes": "grid", "field_nodes": "grid", "grid_per_axis": "grid"}
+
+# Largest problem the SciPy peer is run on: its temporaries for 10^7 particles would need
+# several GB and minutes per step.
+SCIPY_MAX_PER_AXIS = 100
+
+
+# ---------------------------------------------------------------------------------------------
+# The machine.
+
+def run_text(cmd, **kw):
+    try:
+        return subprocess.run(cmd, capture_output=True, text=True, check=False, **kw).stdout
+    except OSError:
+        return ""
+
+
+def machine(build):
+    lscpu = {}
+    for line in run_text(["lscpu"]).splitlines():
+        key, _, value = line.partition(":")
+        lscpu[key.strip()] = value.strip()
+    meminfo = Path("/proc/meminfo").read_text() if Path("/proc/meminfo").exists() else ""
+    mem = re.search(r"MemTotal:\s+(\d+) kB", meminfo)
+    cache = {}
+    cache_file = build / "CMakeCache.txt"
+    if cache_file.exists():
+        for line in cache_file.read_text().splitlines():
+            m = re.match(r"(CMAKE_CXX_COMPILER|CMAKE_BUILD_TYPE|CMAKE_CXX_FLAGS_RELEASE):\w+=(.*)", line)
+            if m:
+                cache[m.group(1)] = m.group(2)
+    compiler = cache.get("CMAKE_CXX_COMPILER") or shutil.which("c++") or "c++"
+    os_release = {}
+    if Path("/etc/os-release").exists():
+        for line in Path("/etc/os-release").read_text().splitlines():
+            key, _, value = line.partition("=")
+            os_release[key] = value.strip('"')
+
+    def as_int(v):
+        return int(v) if v and v.isdigit() else None
+
+    sockets, per_socket = as_int(lscpu.get("Socket(s)")), as_int(lscpu.get("Core(s) per socket"))
+    return {
+        "cpu_model": lscpu.get("Model name") or platform.processor(),
+        "logical_cpus": as_int(lscpu.get("CPU(s)")) or os.cpu_count(),
+        "cores": sockets * per_socket if sockets and per_socket else None,
+        "threads_per_core": as_int(lscpu.get("Thread(s) per core")),
+        "memory_bytes": int(mem.group(1)) * 1024 if mem else None,
+        "compiler": (run_text([compiler, "--version"]).splitlines() or [compiler])[0],
+        "build_type": cache.get("CMAKE_BUILD_TYPE"),
+        "cxx_flags": cache.get("CMAKE_CXX_FLAGS_RELEASE"),
+        "os": os_release.get("PRETTY_NAME", platform.platform()),
+        "kernel": platform.release(),
+        "python": platform.python_version(),
+        "date": datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds"),
+        "load_average_at_start": [round(x, 2) for x in os.getloadavg()],
+    }
+
+
+# ---------------------------------------------------------------------------------------------
+# partrans_bench: selecting, running, and reading Google Benchmark's JSON.
+
+STANDARD_KEYS = {"name", "family_index", "per_family_instance_index", "run_name", "run_type", "repetitions",
+                 "repetition_index", "iterations", "real_time", "cpu_time", "time_unit", "aggregate_name",
+                 "aggregate_unit", "label", "error_occurred", "error_message"}
+NAME_SUFFIXES = re.compile(r"^(real_time|process_time|manual_time|min_time:.*|repeats:.*|iterations:.*)$")
+TIME_UNITS = {"ns": 1e-9, "us": 1e-6, "ms": 1e-3, "s": 1.0}
+
+
+def parse_name(run_name):
+    """(family, {arg: value}) from a benchmark name: 'Family/a:1/b:2/real_time' (ArgNames) or
+    'Family/1/2/real_time' (positional, named by POSITIONAL_ARGS where known)."""
+    family, *parts = run_name.split("/")
+    parts = [p for p in parts if not NAME_SUFFIXES.match(p)]
+    names = next((v for k, v in POSITIONAL_ARGS.items() if family.startswith(k)), ())
+    args = {}
+    for i, part in enumerate(parts):
+        key, sep, value = part.partition(":")
+        if not sep:
+            key, value = (names[i] if i < len(names) else f"arg{i}"), part
+        key = ARG_ALIASES.get(key, key)
+        try:
+            args[key] = int(value)
+        except ValueError:
+            args[key] = value
+    return family, args
+
+
+def list_benchmarks(exe):
+    out = subprocess.run([str(exe), "--benchmark_list_tests=true"], capture_output=True, text=True, check=True)
+    return [line.strip() for line in out.stdout.splitlines() if line.strip()]
+
+
+def select_benchmarks(names, quick):
+    """The benchmark instances a run measures."""
+    parsed = [(name, *parse_name(name)) for name in names]
+    smallest = {}  # per Rk4 family: the fewest particles per axis registered
+    for _, family, args in parsed:
+        if family.startswith("Rk4"):
+            smallest[family] = min(smallest.get(family, args.get("per_axis", 0)), args.get("per_axis", 0))
+    chosen, per_family = [], {}
+    for name, family, args in parsed:
+        if family.startswith("Rk4"):
+            # Full: every instance. Quick: the first two with the family's fewest particles.
+            if quick and args.get("per_axis", 0) != smallest[family]:
+                continue
+            per_family[family] = per_family.get(family, 0) + 1
+            if not quick or per_family[family] <= 2:
+                chosen.append(name)
+        elif family.startswith("Reconstruct"):
+            # Full: 10^6 particles onto 128^3 nodes for every method and kernel, and 10^7
+            # particles for plain M4 only (the cost per node does not depend on the particle
+            # count at fixed eps / h). Quick: 10^6 particles onto 32^3 nodes.
+            if quick:
+                keep = args.get("per_axis") == 100 and args.get("nodes") == 32
+            else:
+                keep = args.get("nodes") == 128 and (args.get("per_axis") == 100 or family == "ReconstructPlainM4")
+            if keep:
+                chosen.append(name)
+        else:
+            chosen.append(name)
+    return chosen
+
+
+def run_partrans_bench(exe, names, quick, raw_dir):
+    out = raw_dir / "partrans_bench.json"
+    regex = "^(" + "|".join(re.escape(n) for n in names) + ")$"
+    cmd = [str(exe), f"--benchmark_filter={regex}", f"--benchmark_out={out}", "--benchmark_out_format=json",
+           f"--benchmark_repetitions={1 if quick else 3}"]
+    if quick:
+        cmd.append("--benchmark_min_time=0.01")
+    print(f"run_bench: partrans_bench, {len(names)} benchmarks", flush=True)
+    subprocess.run(cmd, check=True, stdout=sys.stdout, stderr=subprocess.STDOUT)
+    return read_benchmark_json(out)
+
+
+def read_benchmark_json(path):
+    """One entry per benchmark instance: the median of each quantity over its repetitions."""
+    def last_wins(pairs):  # a counter named like a standard field (threads) comes last
+        return dict(pairs)
+
+    data = json.loads(Path(path).read_text(), object_pairs_hook=last_wins)
+    runs = {}
+    for b in data["benchmarks"]:
+        if b.get("run_type") != "iteration" or b.get("error_occurred"):
+            continue
+        runs.setdefault(b["run_name"], []).append(b)
+    entries = []
+    for run_name, reps in runs.items():
+        family, args = parse_name(run_name)
+        scale = TIME_UNITS[reps[0]["time_unit"]]
+        times = [r["real_time"] * scale for r in reps]
+        quantities = {}
+        for key in reps[0]:
+            if key not in STANDARD_KEYS and isinstance(reps[0][key], (int, float)):  # rates and counters
+                quantities[key] = statistics.median(r[key] for r in reps)
+        entries.append({"run_name": run_name, "family": family, "args": args, "s_per_iteration": statistics.median(times),
+                        "spread": max(times) / min(times) - 1, "repetitions": len(reps), "quantities": quantities})
+    return entries, data.get("context", {})
+
+
+# ---------------------------------------------------------------------------------------------
+# Figures.
+
+def figure(name, value, unit, machine_info, **parameters):
+    return {"name": name, "value": value, "unit": unit, "parameters": parameters, "machine": machine_info}
+
+
+def bench_figures(entries, m):
+    figures = []
+    for e in entries:
+        q, a, fam = e["quantities"], e["args"], e["family"]
+        threads = int(q.get("threads", a.get("threads", 1)))
+        common = {"benchmark": e["run_name"], "family": fam, **a, "threads": threads,
+                  "repetitions": e["repetitions"], "spread": round(e["spread"], 4)}
+        if fam.startswith("Rk4"):
+            particles = int(q.get("particles", 0))
+            rate = q.get("items_per_second", particles / e["s_per_iteration"])
+            params = {"per_axis": round(particles ** (1 / 3)), **common, "particles": particles,
+                      "bytes_per_particle_step": ADVECTION_BYTES_PER_PARTICLE_STEP}
+            if "Trilinear" in fam:
+                params["flops_per_particle_step"] = rk4_flops_per_particle_step()
+            figures.append(figure("advection.particle_steps_per_s", rate, "particle-steps/s", m, **params))
+            figures.append(figure("advection.s_per_step", e["s_per_iteration"], "s", m, **params))
+            if "Trilinear" in fam:
+                figures.append(figure("advection.flops_per_s", rate * rk4_flops_per_particle_step(), "flop/s", m,
+                                      **params))
+        elif fam.startswith("Reconstruct"):
+            match = re.match(r"Reconstruct(Plain|Rsf)(\w+)", fam)
+            method = match.group(1).lower() if match else fam
+            kernel = re.sub(r"(?<!^)(?=[A-Z])", "_", match.group(2)).lower() if match else ""
+            params = {**common, "method": method, "kernel": kernel, "particles": int(q.get("particles", 0)),
+                      "nodes": int(q.get("nodes", 0)), "eps_over_h": q.get("eps_over_h"),
+                      "kernel_evals": q.get("kernel_evals"), "candidates": q.get("candidates"),
+                      "flops_per_kernel_eval": FLOPS_PER_KERNEL_EVAL, "bytes_per_kernel_eval": BYTES_PER_KERNEL_EVAL}
+            figures.append(figure("reconstruction.s_per_reconstruction", e["s_per_iteration"], "s", m, **params))
+            figures.append(figure("reconstruction.kernel_evals_per_s", q["kernel_evals_per_s"], "kernel evaluations/s",
+                                  m, **params))
+            figures.append(figure("reconstruction.flops_per_s", q["kernel_evals_per_s"] * FLOPS_PER_KERNEL_EVAL,
+                                  "flop/s", m, **params))
+        elif fam.startswith("StreamTriad"):
+            params = {**common, "array_bytes": q.get("array_bytes"), "arrays": 3}
+            figures.append(figure("stream.triad_bytes_per_s", q["bytes_per_s"], "B/s", m, bytes_per_element=24,
+                                  **params))
+            figures.append(figure("stream.triad_bytes_per_s_write_allocate", q["bytes_per_s_write_allocate"], "B/s", m,
+                                  bytes_per_element=32, **params))
+        else:
+            figures.append(figure(f"other.{fam}.s_per_iteration", e["s_per_iteration"], "s", m, **common))
+    return figures
+
+
+def stream_by_threads(figures):
+    return {f["parameters"]["threads"]: f["value"] for f in figures if f["name"] == "stream.triad_bytes_per_s"}
+
+
+def derived_figures(figures, m):
+    """Shares of STREAM bandwidth, and partrans's speed over each peer's on the same problem."""
+    out = []
+    stream = stream_by_threads(figures)
+    for f in figures:
+        p = f["parameters"]
+        if f["name"] == "advection.particle_steps_per_s" and p["threads"] in stream:
+            out.append(figure("advection.stream_fraction", f["value"] * ADVECTION_BYTES_PER_PARTICLE_STEP /
+                              stream[p["threads"]], "fraction of STREAM triad bandwidth", m, **p,
+                              stream_bytes_per_s=stream[p["threads"]]))
+    for peer in (f for f in figures if f["name"] == "advection.scipy.particle_steps_per_s"):
+        pp = peer["parameters"]
+        for f in figures:
+            p = f["parameters"]
+            if (f["name"] == "advection.particle_steps_per_s" and p["family"].startswith("Rk4Grid")
+                    and p.get("per_axis") == pp["per_axis"] and p.get("grid") == pp["grid"]):
+                out.append(figure("advection.partrans_over_scipy", f["value"] / peer["value"],
+                                  "speed ratio (partrans / SciPy)", m, **p, scipy_particle_steps_per_s=peer["value"],
+                                  scipy_threads=pp["threads"]))
+    for peer in (f for f in figures if f["name"] == "reconstruction.pysph.s_per_reconstruction"):
+        pp = peer["parameters"]
+        for f in figures:
+            p = f["parameters"]
+            if (f["name"] == "reconstruction.s_per_reconstruction" and p["method"] == pp["method"]
+                    and p["kernel"] == pp["kernel"] and p["particles"] == pp["particles"]
+                    and p["nodes"] == pp["nodes"] and p["threads"] == pp["threads"]):
+                out.append(figure("reconstruction.partrans_over_pysph", peer["value"] / f["value"],
+                                  "speed ratio (partrans / PySPH)", m, **p, pysph_s_per_reconstruction=peer["value"]))
+    return out
+
+
+# ---------------------------------------------------------------------------------------------
+# Memory and the peers.
+
+def run_json(cmd, env=None, timeout=1800):
+    """Runs a command whose last line of stdout is JSON; returns (exit status, parsed or None)."""
+    print("run_bench: " + " ".join(str(c) for c in cmd), flush=True)
+    res = subprocess.run([str(c) for c in cmd], capture_output=True, text=True, env=env, timeout=timeout, check=False)
+    lines = res.stdout.strip().splitlines()
+    try:
+        parsed = json.loads(lines[-1]) if lines else None
+    except json.JSONDecodeError:
+        parsed = None
+    if res.returncode != 0 or parsed is None:
+        sys.stderr.write(res.stderr[-2000:])
+    return res.returncode, parsed
+
+
+def memory_figures(exe, quick, m):
+    size = (40, 32, 2, 32) if quick else (215, 128, 3, 128)
+    status, r = run_json([exe, *size])
+    if status != 0 or r is None:
+        raise RuntimeError("partrans_memory failed")
+    params = {"particles": r["particles"], "field_nodes_per_axis": r["field_nodes"], "rk4_steps": r["steps"],
+              "output_nodes_per_axis": r["output_nodes"], "arrays": r["arrays"], "peak_rss_after": r["peak_rss_after"]}
+    return [
+        figure("memory.store_bytes_per_particle", r["store_bytes_per_particle"], "B/particle", m, **params),
+        figure("memory.peak_rss_bytes", r["peak_rss_bytes"], "B", m, **params),
+        figure("memory.peak_rss_bytes_per_particle", r["peak_rss_bytes"] / r["particles"], "B/particle", m, **params),
+    ]
+
+
+def peer_env(threads):
+    env = dict(os.environ, OMP_NUM_THREADS=str(threads), OPENBLAS_NUM_THREADS=str(threads))
+    return env
+
+
+def scipy_figures(check_exe, listed, quick, m, tmp):
+    """The agreement check, then the timing on each (per_axis, grid) of the gridded Rk4 benchmarks."""
+    figures = []
+    ref = tmp / "advect.txt"
+    check = dict(per_axis=10, grid=16, steps=10, dt=0.05)
+    subprocess.run([str(check_exe), "advect", str(check["per_axis"]), str(check["grid"]), str(check["steps"]),
+                    str(check["dt"]), str(ref)], check=True)
+    status, r = run_json([PYTHON, PEERS / "scipy_advection.py", "check", "--reference", ref, "--per-axis",
+                          check["per_axis"], "--grid", check["grid"], "--steps", check["steps"], "--dt", check["dt"]],
+                         env=peer_env(1))
+    if r is None:
+        raise RuntimeError("scipy_advection.py check failed to run")
+    figures.append(figure("advection.scipy.check_max_abs_diff", r["max_abs_diff"], "length", m, **check,
+                          max_displacement=r["max_displacement"], tolerance=r["tolerance"], ok=r["ok"]))
+    if not r["ok"]:
+        print("run_bench: SciPy's positions differ from partrans's; not timing SciPy", file=sys.stderr)
+        return figures, False
+    sizes = sorted({(a["per_axis"], a["grid"]) for fam, a in map(parse_name, listed)
+                    if fam.startswith("Rk4Grid") and "grid" in a and a.get("per_axis", 0) <= SCIPY_MAX_PER_AXIS})
+    if quick:
+        sizes = sizes[:1]
+    for per_axis, grid in sizes:
+        status, r = run_json([PYTHON, PEERS / "scipy_advection.py", "time", "--per-axis", per_axis, "--grid", grid,
+                              "--steps", 1 if quick else 3, "--dt", 1e-3], env=peer_env(1))
+        if status != 0 or r is None:
+            raise RuntimeError("scipy_advection.py time failed")
+        params = {"per_axis": per_axis, "grid": grid, "particles": r["particles"], "threads": r["threads"],
+                  "steps": r["steps"], "OMP_NUM_THREADS": r["OMP_NUM_THREADS"], "numpy": r["numpy"],
+                  "scipy": r["scipy"], "interpolator": "scipy.interpolate.RegularGridInterpolator (linear)",
+                  "computes_divergence": False}
+        figures.append(figure("advection.scipy.particle_steps_per_s", r["particle_steps_per_s"], "particle-steps/s",
+                              m, **params))
+        figures.append(figure("advection.scipy.s_per_step", r["s_per_step"], "s", m, **params))
+    return figures, True
+
+
+def pysph_figures(check_exe, quick, m, tmp):
+    figures, all_ok = [], True
+    combos = [(k, meth) for k in ("m4", "wendland_c2") for meth in ("plain", "rsf")]
+    agreed = []
+    for kernel, method in combos:
+        ref = tmp / f"reconstruct_{kernel}_{method}.txt"
+        subprocess.run([str(check_exe), "reconstruct", "20", "16", kernel, method, str(ref)], check=True)
+        status, r = run_json([PYTHON, PEERS / "pysph_interpolate.py", "check", "--reference", ref, "--per-axis", 20,
+                              "--nodes", 16, "--kernel", kernel, "--method", method], env=peer_env(1))
+        if r is None:
+            raise RuntimeError("pysph_interpolate.py check failed to run (is python3-pysph installed?)")
+        figures.append(figure("reconstruction.pysph.check_max_rel_diff", r["max_rel_diff"], "relative", m,
+                              kernel=kernel, method=method, pysph_method=r["pysph_method"], per_axis=20,
+                              nodes_per_axis=16, tolerance=r["tolerance"], ok=r["ok"]))
+        if r["ok"]:
+            agreed.append((kernel, method))
+        else:
+            all_ok = False
+            print(f"run_bench: PySPH disagrees with partrans ({kernel}, {method}); not timing it", file=sys.stderr)
+    # Timed: every agreeing kernel and method on one thread, and plain M4 on two as well.
+    runs = [(k, meth, 1) for k, meth in agreed] + [(k, meth, 2) for k, meth in agreed if (k, meth) == ("m4", "plain")]
+    nodes, reps = (32, 1) if quick else (128, 2)
+    for kernel, method, threads in runs:
+        status, r = run_json([PYTHON, PEERS / "pysph_interpolate.py", "time", "--per-axis", 100, "--nodes", nodes,
+                              "--kernel", kernel, "--method", method, "--threads", threads, "--reps", reps],
+                             env=peer_env(threads))
+        if status != 0 or r is None:
+            raise RuntimeError("pysph_interpolate.py time failed")
+        figures.append(figure("reconstruction.pysph.s_per_reconstruction", r["s_per_reconstruction"], "s", m,
+                              kernel=kernel, method=method, pysph_method=r["pysph_method"], particles=r["particles"],
+                              nodes=r["nodes"], threads=threads, reps=reps, pysph=r["pysph"],
+                              openmp=threads > 1))
+    return figures, all_ok
+
+
+# ---------------------------------------------------------------------------------------------
+# Tables for docs/performance.md, from results.json alone.
+
+SUPERSCRIPT = str.maketrans("-0123456789", "⁻⁰¹²³⁴⁵⁶⁷⁸⁹")
+
+
+def sci(x, digits=3):
+    if x is None:
+        return "–"
+    if x == 0:
+        return "0"
+    exponent = int(f"{x:e}".split("e")[1])
+    if -2 <= exponent < 4:
+        return f"{x:.{max(digits - 1 - exponent, 0)}f}"
+    return f"{x / 10**exponent:.{digits - 1}f} × 10{str(exponent).translate(SUPERSCRIPT)}"
+
+
+def seconds(x):
+    for unit, scale in (("s", 1), ("ms", 1e-3), ("µs", 1e-6)):
+        if x >= scale:
+            return f"{x / scale:.3g} {unit}"
+    return f"{x * 1e9:.3g} ns"
+
+
+def gib(x):
+    return f"{x / 2**30:.2f} GiB" if x >= 2**30 else f"{x / 2**20:.0f} MiB"
+
+
+def table(header, rows):
+    lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
+    lines += ["| " + " | ".join(str(c) for c in row) + " |" for row in rows]
+    return "\n".join(lines)
+
+
+def render_tables(results):
+    def find(name, **match):
+        return [f for f in results if f["name"] == name and all(f["parameters"].get(k) == v for k, v in match.items())]
+
+    def one(name, **match):
+        found = find(name, **match)
+        return found[0]["value"] if found else None
+
+    tables = {}
+    m = results[0]["machine"] if results else {}
+    mem_gib = f"{m['memory_bytes'] / 2**30:.0f} GiB" if m.get("memory_bytes") else "unknown memory"
+    cores = f"{m.get('cores') or m.get('logical_cpus')} cores ({m.get('logical_cpus')} logical CPUs)"
+    def load(key):
+        return ", ".join(str(x) for x in m.get(key, [])) or "?"
+
+    mhz = f" at {m['mhz_per_cpu']} MHz" if m.get("mhz_per_cpu") else ""
+    tables["machine"] = (f"Measured {m.get('date', '?')} on {m.get('cpu_model', '?')}{mhz}, {cores}, {mem_gib}, "
+                         f"{m.get('os', '?')}, {m.get('compiler', '?')} ({m.get('build_type', '?')}, "
+                         f"`{m.get('cxx_flags', '')}`), Python {m.get('python', '?')}; load average (1, 5, 15 min) "
+                         f"{load('load_average_at_start')} at the start, {load('load_average_at_end')} at the end.")
+
+    rows = []
+    for f in sorted(find("advection.particle_steps_per_s"),
+                    key=lambda f: (f["parameters"]["family"], f["parameters"]["particles"],
+                                   f["parameters"].get("grid", 0), f["parameters"]["threads"])):
+        p = f["parameters"]
+        key = {"benchmark": p["benchmark"]}
+        ratio = one("advection.partrans_over_scipy", **key)
+        share = one("advection.stream_fraction", **key)
+        rows.append([p["family"], sci(p["particles"], 2), f"{p['grid']}³" if "grid" in p else "–", p["threads"],
+                     seconds(one("advection.s_per_step", **key)), sci(f["value"]),
+                     f"{ratio:.1f}×" if ratio else "–", f"{100 * share:.2g} %" if share else "–"])
+    for f in find("advection.scipy.particle_steps_per_s"):
+        p = f["parameters"]
+        rows.append(["SciPy RegularGridInterpolator (velocity only)", sci(p["particles"], 2), f"{p['grid']}³",
+                     p["threads"], seconds(one("advection.scipy.s_per_step", grid=p["grid"], per_axis=p["per_axis"])),
+                     sci(f["value"]), "1×", "–"])
+    check = find("advection.scipy.check_max_abs_diff")
+    tables["advection"] = table(
+        ["benchmark", "particles", "grid", "threads", "time per step", "particle-steps per second",
+         "speed over SciPy", "share of STREAM (64 B per particle-step)"], rows)
+    if check:
+        c = check[0]
+        tables["advection"] += (f"\n\nSciPy against partrans: largest position difference "
+                                f"{c['value']:.1e} after {c['parameters']['steps']} steps of {c['parameters']['dt']} "
+                                f"({c['parameters']['per_axis']}³ particles, {c['parameters']['grid']}³ grid; "
+                                f"largest displacement {c['parameters']['max_displacement']:.2f}).")
+
+    rows = []
+    for f in sorted(find("reconstruction.s_per_reconstruction"),
+                    key=lambda f: (f["parameters"]["particles"], f["parameters"]["method"], f["parameters"]["kernel"],
+                                   f["parameters"]["threads"])):
+        p = f["parameters"]
+        key = {"benchmark": p["benchmark"]}
+        peer = find("reconstruction.partrans_over_pysph", **key)
+        rows.append([p["method"], p["kernel"], sci(p["particles"], 2), f"{round(p['nodes'] ** (1 / 3))}³", p["threads"],
+                     seconds(f["value"]), sci(one("reconstruction.kernel_evals_per_s", **key)),
+                     seconds(peer[0]["parameters"]["pysph_s_per_reconstruction"]) if peer else "–",
+                     f"{peer[0]['value']:.1f}×" if peer else "–"])
+    tables["reconstruction"] = table(
+        ["method", "kernel", "particles", "nodes", "threads", "time per reconstruction",
+         "kernel evaluations per second", "PySPH time", "speed over PySPH"], rows)
+    checks = find("reconstruction.pysph.check_max_rel_diff")
+    if checks:
+        worst = max(checks, key=lambda f: f["value"])
+        tables["reconstruction"] += (
+            f"\n\nPySPH against partrans before timing ({checks[0]['parameters']['per_axis']}³ particles, "
+            f"{checks[0]['parameters']['nodes_per_axis']}³ nodes, both kernels, both methods): largest difference "
+            f"{worst['value']:.1e} of the largest value.")
+
+    rows = []
+    for f in sorted(find("stream.triad_bytes_per_s"), key=lambda f: f["parameters"]["threads"]):
+        p = f["parameters"]
+        wa = one("stream.triad_bytes_per_s_write_allocate", threads=p["threads"])
+        rows.append([p["threads"], f"3 × {p['array_bytes'] / 1e6:.0f} MB", f"{f['value'] / 1e9:.1f} GB/s",
+                     f"{wa / 1e9:.1f} GB/s" if wa else "–"])
+    tables["stream"] = table(["threads", "arrays", "triad, 24 B per element", "counting write-allocate, 32 B"], rows)
+
+    store = find("memory.store_bytes_per_particle")
+    if store:
+        p = store[0]["parameters"]
+        rows = [[a["name"], f"{a['bytes_per_particle']:.0f}"] for a in p["arrays"]]
+        rows.append(["**particle store**", f"**{store[0]['value']:.0f}**"])
+        peak = one("memory.peak_rss_bytes")
+        phases = ", ".join(f"{k} {gib(v)}" for k, v in p["peak_rss_after"].items())
+        tables["memory"] = (table(["array", "bytes per particle"], rows) +
+                            f"\n\nPeak resident memory of a run with {sci(p['particles'], 3)} particles, "
+                            f"{p['rk4_steps']} RK4 steps in a {p['field_nodes_per_axis']}³ gridded field and one "
+                            f"reconstruction onto {p['output_nodes_per_axis']}³ nodes: {gib(peak)}, "
+                            f"{one('memory.peak_rss_bytes_per_particle'):.0f} bytes per particle "
+                            f"(peak after each phase: {phases}).")
+    else:
+        tables["memory"] = "_Not measured._"
+    return tables
+
+
+def update_docs(results, path):
+    text = path.read_text()
+    for name, body in render_tables(results).items():
+        pattern = re.compile(rf"(<!-- bench:{name} -->\n).*?(\n<!-- /bench:{name} -->)", re.S)
+        if not pattern.search(text):
+            raise RuntimeError(f"{path}: no <!-- bench:{name} --> ... <!-- /bench:{name} --> markers")
+        text = pattern.sub(lambda mt: mt.group(1) + body + mt.group(2), text)
+    path.write_text(text)
+    print(f"run_bench: tables in {path.relative_to(ROOT)} regenerated from results.json")
+
+
+# ---------------------------------------------------------------------------------------------
+
+def summary(results):
+    print("\nrun_bench: summary")
+    for f in results:
+        p = f["parameters"]
+        shown = {k: p[k] for k in ("family", "method", "kernel", "particles", "nodes", "grid", "threads") if k in p}
+        value = f["value"]
+        text = f"{value:.4g}" if isinstance(value, float) else str(value)
+        print(f"  {f['name']:<45} {text:>12} {f['unit']:<36} {shown}")
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--quick", action="store_true", help="small sizes, to check the pipeline; docs untouched")
+    parser.add_argument("--no-docs", action="store_true", help="do not regenerate docs/performance.md")
+    parser.add_argument("--docs-only", action="store_true", help="only regenerate the docs from results.json")
+    parser.add_argument("--filter", help="regular expression over benchmark names; the memory run and the peers "
+                                         "are named memory, scipy and pysph (implies --no-docs)")
+    parser.add_argument("--build-dir", default=str(ROOT / "build"))
+    args = parser.parse_args()
+
+    build = Path(args.build_dir).resolve()
+    out_dir = build / "bench"
+    results_path = out_dir / "results.json"
+    if args.docs_only:
+        results = json.loads(results_path.read_text())
+        if any(f["parameters"].get("quick") or f["parameters"].get("filter") for f in results):
+            sys.exit("run_bench: results.json is from a --quick or --filter run; not putting it into the docs")
+        update_docs(results, DOCS)
+        return
+
+    bindir = build / "bin"
+    exes = {n: bindir / n for n in ("partrans_bench", "partrans_memory", "partrans_bench_check")}
+    for name, exe in exes.items():
+        if not exe.exists():
+            sys.exit(f"run_bench: {exe} not found; build first (make build)")
+    raw_dir = out_dir / "raw"
+    raw_dir.mkdir(parents=True, exist_ok=True)
+    wanted = re.compile(args.filter) if args.filter else None
+
+    def selected(name):
+        return wanted is None or wanted.search(name) is not None
+
+    started = datetime.datetime.now()
+    m = machine(build)
+    listed = list_benchmarks(exes["partrans_bench"])
+    names = [n for n in select_benchmarks(listed, args.quick) if selected(n)]
+    results, checks_ok = [], True
+    entries, context = run_partrans_bench(exes["partrans_bench"], names, args.quick, raw_dir) if names else ([], {})
+    m.update(mhz_per_cpu=context.get("mhz_per_cpu"), benchmark_library_build_type=context.get("library_build_type"))
+    results += bench_figures(entries, m)
+    if selected("memory"):
+        results += memory_figures(exes["partrans_memory"], args.quick, m)
+    with tempfile.TemporaryDirectory() as tmp:
+        if selected("scipy"):
+            figs, ok = scipy_figures(exes["partrans_bench_check"], listed, args.quick, m, Path(tmp))
+            results += figs
+            checks_ok &= ok
+        if selected("pysph"):
+            figs, ok = pysph_figures(exes["partrans_bench_check"], args.quick, m, Path(tmp))
+            results += figs
+            checks_ok &= ok
+    results += derived_figures(results, m)
+    m["load_average_at_end"] = [round(x, 2) for x in os.getloadavg()]
+    for f in results:
+        f["parameters"].update(quick=args.quick, filter=args.filter)
+    results_path.write_text(json.dumps(results, indent=1) + "\n")
+    summary(results)
+    minutes = (datetime.datetime.now() - started).total_seconds() / 60
+    print(f"run_bench: {len(results)} figures in {results_path} ({minutes:.1f} min)")
+
+    if args.quick or args.no_docs or args.filter:
+        print("run_bench: docs/performance.md left as it is" +
+              (" (--quick)" if args.quick else " (--filter)" if args.filter else ""))
+    else:
+        update_docs(json.loads(results_path.read_text()), DOCS)
+    if not checks_ok:
+        sys.exit("run_bench: a peer disagreed with partrans (see above); its timings are missing")
+
+
+if __name__ == "__main__":
+    main()
