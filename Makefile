@@ -20,8 +20,9 @@ build: configure
 test: build
 	@cd $(BUILD_DIR) && ctest --output-on-failure -j $(JOBS)
 
+# The jet in crossflow against OpenFOAM, coarse, four methods (docs/jet-in-crossflow.md).
 demo: build
-	@bash examples/01_swirl_2d/run.sh
+	@bash examples/04_jet_in_crossflow/run.sh --methods "plain rsf rsf+relax remesh"
 
 # Benchmarks and their peers (SciPy, PySPH): build/bench/results.json and the tables of
 # docs/performance.md (bench/run_bench.py; about 15-20 minutes on 2 cores, best on an idle machine).

@@ -1,0 +1,236 @@
+"""Compares partrans runs of the jet in crossflow with OpenFOAM's tracer (run with
+/usr/bin/python3; needs python3-vtk9, python3-numpy, python3-scipy, python3-matplotlib).
+
+    /usr/bin/python3 compare.py --openfoam data/jet_openfoam.vti --tracer c_D0.01 \
+        --out DIR LABEL=RUN_DIR [LABEL=RUN_DIR ...] [--reference LABEL=RUN_DIR]
+
+Each RUN_DIR is a partrans output folder: its last field_*.vti (array mean_concentration,
+else concentration), or with --reference its reference.vti (the backward-characteristics
+answer). OpenFOAM's tracer is interpolated (trilinearly) onto each run's output grid. For the
+symmetry plane y = 0 and the cross planes x/D = 2, 4, 6, 8, 10 it writes:
+  planes.csv      the relative L2 error ||c - c_OF|| / ||c_OF|| in each plane, per run
+  trajectory.csv  along x in the symmetry plane: height and value of the concentration
+                  maximum (the jet trajectory and its decay), per run and for OpenFOAM
+  symmetry_plane.png, cross_planes.png, trajectory.png
+and prints the table of plane errors.
+"""
+import argparse
+import csv
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt
+import numpy as np
+from scipy.interpolate import RegularGridInterpolator
+from vtkmodules.util.numpy_support import vtk_to_numpy
+from vtkmodules.vtkIOXML import vtkXMLImageDataReader
+
+PLANES_X = [2.0, 4.0, 6.0, 8.0, 10.0]
+
+
+class Image:
+    """A 3D .vti: axes x, y, z and arrays indexed [i, j, k]."""
+
+    def __init__(self, path: Path):
+        reader = vtkXMLImageDataReader()
+        reader.SetFileName(str(path))
+        reader.Update()
+        im = reader.GetOutput()
+        if im.GetNumberOfPoints() == 0:
+            raise SystemExit(f"{path}: not a readable VTK ImageData file")
+        self.path = path
+        self.dims = im.GetDimensions()
+        o, s = im.GetOrigin(), im.GetSpacing()
+        self.axes = [o[a] + s[a] * np.arange(self.dims[a]) for a in range(3)]
+        self.point_data = im.GetPointData()
+
+    def array(self, name):
+        a = self.point_data.GetArray(name)
+        if a is None:
+            return None
+        nx, ny, nz = self.dims
+        return vtk_to_numpy(a).reshape(nz, ny, nx).transpose(2, 1, 0).astype(np.float64)
+
+
+def run_field(run: Path, reference: bool):
+    if reference:
+        path = run / "reference.vti"
+        if not path.exists():
+            raise SystemExit(f"{run}: no reference.vti (run with output.steady_reference = true)")
+        image = Image(path)
+        return image, image.array("reference_concentration"), "reference_concentration"
+    fields = sorted(run.glob("field_*.vti"))
+    if not fields:
+        raise SystemExit(f"{run}: no field_*.vti")
+    image = Image(fields[-1])
+    for name in ("mean_concentration", "concentration"):
+        c = image.array(name)
+        if c is not None:
+            return image, c, name
+    raise SystemExit(f"{fields[-1]}: no concentration array")
+
+
+def plane_index(axis_values, x):
+    k = int(np.argmin(np.abs(axis_values - x)))
+    if abs(axis_values[k] - x) > 1e-6 * max(1.0, abs(x)):
+        raise SystemExit(f"no grid plane at {x} (nearest {axis_values[k]})")
+    return k
+
+
+def trajectory(z, c_plane):
+    """Height and value of the maximum over z for each x column (parabolic refinement)."""
+    heights, peaks = [], []
+    dz = z[1] - z[0]
+    for col in c_plane:
+        k = int(np.argmax(col))
+        if 0 < k < len(col) - 1:
+            a, b, d = col[k - 1], col[k], col[k + 1]
+            den = a - 2 * b + d
+            shift = 0.5 * (a - d) / den if den < 0 else 0.0
+            heights.append(z[k] + shift * dz)
+            peaks.append(b - 0.25 * (a - d) * shift)
+        else:
+            heights.append(z[k])
+            peaks.append(col[k])
+    return np.array(heights), np.array(peaks)
+
+
+def relative_l2(c, ref):
+    norm = np.sqrt(np.sum(ref * ref))
+    return float(np.sqrt(np.sum((c - ref) ** 2)) / norm) if norm > 0 else float("nan")
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("runs", nargs="*", metavar="LABEL=RUN_DIR")
+    ap.add_argument("--reference", action="append", default=[], metavar="LABEL=RUN_DIR",
+                    help="a run whose reference.vti is compared (backward characteristics)")
+    ap.add_argument("--openfoam", type=Path, required=True)
+    ap.add_argument("--tracer", default="c_D0.01", help="OpenFOAM tracer array")
+    ap.add_argument("--out", type=Path, required=True)
+    ap.add_argument("--title", default="")
+    ap.add_argument("--peer-label", default="OpenFOAM",
+                    help="name of the field compared with (e.g. 'backward characteristics' for a reference.vti)")
+    a = ap.parse_args()
+
+    of = Image(a.openfoam)
+    c_of_full = of.array(a.tracer)
+    if c_of_full is None:
+        raise SystemExit(f"{a.openfoam}: no array {a.tracer}")
+    of_interp = RegularGridInterpolator(of.axes, c_of_full)
+
+    items = [(s, False) for s in a.runs] + [(s, True) for s in a.reference]
+    if not items:
+        raise SystemExit("compare.py: give at least one LABEL=RUN_DIR")
+    runs = []
+    for spec, ref in items:
+        label, _, folder = spec.partition("=")
+        if not folder:
+            raise SystemExit(f"{spec}: expected LABEL=RUN_DIR")
+        image, c, name = run_field(Path(folder), ref)
+        X, Y, Z = np.meshgrid(*image.axes, indexing="ij")
+        c_of = of_interp(np.stack([X, Y, Z], axis=-1))
+        runs.append(dict(label=label, image=image, c=c, c_of=c_of, array=name))
+
+    a.out.mkdir(parents=True, exist_ok=True)
+    rows = []
+    for r in runs:
+        x, y, z = r["image"].axes
+        j0 = plane_index(y, 0.0)
+        row = {"run": r["label"], "array": r["array"], "grid_spacing": f"{x[1] - x[0]:.6g}",
+               "symmetry_plane": relative_l2(r["c"][:, j0, :], r["c_of"][:, j0, :])}
+        for xp in PLANES_X:
+            i = plane_index(x, xp)
+            row[f"x={xp:g}"] = relative_l2(r["c"][i], r["c_of"][i])
+        rows.append(row)
+    keys = list(rows[0].keys())
+    with open(a.out / "planes.csv", "w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=keys)
+        w.writeheader()
+        for row in rows:
+            w.writerow({k: (f"{v:.6g}" if isinstance(v, float) else v) for k, v in row.items()})
+
+    # Trajectory and decay in the symmetry plane, for x >= 1 (beyond the exit).
+    with open(a.out / "trajectory.csv", "w", newline="") as f:
+        w = csv.writer(f)
+        w.writerow(["run", "x", "z_max", "c_max"])
+        traj = {}
+        for r in runs:
+            x, y, z = r["image"].axes
+            j0 = plane_index(y, 0.0)
+            sel = x >= 1.0 - 1e-9
+            zc, cm = trajectory(z, r["c"][sel, j0, :])
+            traj[r["label"]] = (x[sel], zc, cm)
+            for xi, zi, ci in zip(x[sel], zc, cm):
+                w.writerow([r["label"], f"{xi:.6g}", f"{zi:.6g}", f"{ci:.6g}"])
+        x, y, z = of.axes
+        j0 = plane_index(y, 0.0)
+        sel = x >= 1.0 - 1e-9
+        zc, cm = trajectory(z, c_of_full[sel, j0, :])
+        traj[a.peer_label] = (x[sel], zc, cm)
+        for xi, zi, ci in zip(x[sel], zc, cm):
+            w.writerow([a.peer_label, f"{xi:.6g}", f"{zi:.6g}", f"{ci:.6g}"])
+
+    # Figures.
+    vmax = 1.0
+    n = len(runs) + 1
+    panel_rows = (n + 1) // 2
+    fig, axes = plt.subplots(panel_rows, 2, figsize=(11.0, 2.5 * panel_rows), squeeze=False, constrained_layout=True)
+    axes = axes.ravel()
+    for ax in axes[n:]:
+        ax.axis("off")
+    extent = [of.axes[0][0], of.axes[0][-1], of.axes[2][0], of.axes[2][-1]]
+    panels = [(a.peer_label + " " + a.tracer, c_of_full[:, plane_index(of.axes[1], 0.0), :])]
+    panels += [(r["label"], r["c"][:, plane_index(r["image"].axes[1], 0.0), :]) for r in runs]
+    for ax, (title, c) in zip(axes[:n], panels):
+        im = ax.imshow(c.T, origin="lower", extent=extent, vmin=0, vmax=vmax, cmap="viridis", aspect="equal")
+        ax.set_title(title, fontsize=9)
+        ax.set_ylabel("z / D")
+        for xp in PLANES_X:
+            ax.axvline(xp, color="w", lw=0.4, ls=":")
+        ax.set_xlabel("x / D")
+    fig.colorbar(im, ax=axes[:n].tolist(), shrink=0.6, label="c")
+    if a.title:
+        fig.suptitle(a.title + " - symmetry plane y = 0", fontsize=10)
+    fig.savefig(a.out / "symmetry_plane.png", dpi=110)
+    plt.close(fig)
+
+    fig, axes = plt.subplots(n, len(PLANES_X), figsize=(2.0 * len(PLANES_X), 2.4 * n), constrained_layout=True)
+    for row_axes, (title, source) in zip(axes, [(a.peer_label, None)] + [(r["label"], r) for r in runs]):
+        for ax, xp in zip(row_axes, PLANES_X):
+            if source is None:
+                c = c_of_full[plane_index(of.axes[0], xp)]
+                ya, za = of.axes[1], of.axes[2]
+            else:
+                c = source["c"][plane_index(source["image"].axes[0], xp)]
+                ya, za = source["image"].axes[1], source["image"].axes[2]
+            im = ax.imshow(c.T, origin="lower", extent=[ya[0], ya[-1], za[0], za[-1]], vmin=0, vmax=0.6)
+            ax.set_xticks([]), ax.set_yticks([])
+            ax.set_title(f"{title}, x={xp:g}", fontsize=7)
+    fig.colorbar(im, ax=axes, shrink=0.5, label="c")
+    fig.savefig(a.out / "cross_planes.png", dpi=100)
+    plt.close(fig)
+
+    fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(11, 4), constrained_layout=True)
+    for label, (x, zc, cm) in traj.items():
+        style = dict(color="k", lw=2) if label == a.peer_label else dict(lw=1)
+        ax1.plot(x, zc, label=label, **style)
+        ax2.plot(x, cm, label=label, **style)
+    ax1.set_xlabel("x / D"), ax1.set_ylabel("height of the maximum, z / D"), ax1.set_title("jet trajectory (y = 0)")
+    ax2.set_xlabel("x / D"), ax2.set_ylabel("maximum concentration"), ax2.set_title("decay along the trajectory")
+    ax2.legend(fontsize=8)
+    fig.savefig(a.out / "trajectory.png", dpi=110)
+    plt.close(fig)
+
+    head = f"{'run':<22}{'y=0':>8}" + "".join(f"{f'x={xp:g}':>8}" for xp in PLANES_X)
+    print(f"relative L2 error against {a.peer_label} ({a.tracer}) in each plane:")
+    print(head)
+    for row in rows:
+        print(f"{row['run']:<22}{row['symmetry_plane']:>8.3f}" + "".join(f"{row[f'x={xp:g}']:>8.3f}" for xp in PLANES_X))
+    print(f"figures and CSV in {a.out}")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,61 @@
+#!/usr/bin/env bash
+# Runs the jet in crossflow with every method on the sampled OpenFOAM field and compares each
+# with OpenFOAM's tracer (compare.py): plane errors printed, figures and CSV written.
+# Usage: examples/04_jet_in_crossflow/run.sh [OUTPUT_DIR] [--fine] [--methods "plain rsf ..."]
+#   methods: plain rsf relax rsf+relax remesh projection advection (default: all)
+#   --fine: particles at the sampled grid's spacing 1/6 (8 times as many, steps of 0.04)
+set -euo pipefail
+here="$(cd "$(dirname "$0")" && pwd)"
+root="$(cd "$here/../.." && pwd)"
+out="$root/build/examples/04_jet_in_crossflow"
+methods="plain rsf relax rsf+relax remesh projection advection"
+resolution=()
+tag=coarse
+while [ $# -gt 0 ]; do
+  case "$1" in
+    --fine) resolution=(--set seed.spacing=0.16666666666666666 --set time.dt=0.04 --set average.every=4); tag=fine ;;
+    --methods) methods="$2"; shift ;;
+    -*) echo "run.sh: unknown option $1" >&2; exit 2 ;;
+    *) out="$1" ;;
+  esac
+  shift
+done
+partrans="$root/build/bin/partrans"
+mkdir -p "$out"
+"$partrans" inspect "$here/data/jet_openfoam.vti" --array velocity > "$out/inspect.txt"
+grep -E "grid|divergence|rms\(div\)" "$out/inspect.txt"
+
+runs=()
+advection=""
+for method in $methods; do
+  name="${tag}_${method/+/_}"
+  settings=()
+  case "$method" in
+    plain|rsf|relax|rsf+relax) settings=(--set "reconstruction.method=$method") ;;
+    remesh) settings=(--set reconstruction.method=plain --set remesh.every=5) ;;
+    projection) settings=(--set reconstruction.method=plain --set field.project=true) ;;
+    advection) settings=(--set reconstruction.method=rsf --set diffusion.method=none --set output.steady_reference=true) ;;
+    *) echo "run.sh: unknown method $method" >&2; exit 2 ;;
+  esac
+  start=$(date +%s)
+  "$partrans" run "$here/jet.toml" --output "$out/$name" "${resolution[@]}" "${settings[@]}" > "$out/$name.log" 2>&1
+  echo "$method: $(( $(date +%s) - start )) s; $(grep -E '^time average' "$out/$name.log")"
+  if [ "$method" = advection ]; then advection="$out/$name"; else runs+=("$method=$out/$name"); fi
+done
+
+py=/usr/bin/python3
+if [ ${#runs[@]} -gt 0 ]; then
+  $py "$here/compare.py" --openfoam "$here/data/jet_openfoam.vti" --tracer c_D0.01 --out "$out/compare_${tag}_D0.01" \
+      --title "D = 0.01, $tag" "${runs[@]}"
+fi
+if [ -n "$advection" ]; then
+  # Pure advection: against the backward-characteristics answer in the same field, and
+  # against OpenFOAM's least diffusive tracer.
+  $py "$here/compare.py" --openfoam "$advection/reference.vti" --tracer reference_concentration \
+      --peer-label "backward characteristics" --out "$out/compare_${tag}_advection" --title "pure advection, $tag" \
+      "advection=$advection"
+  $py "$here/compare.py" --openfoam "$here/data/jet_openfoam.vti" --tracer c_D0.001 --out "$out/compare_${tag}_D0.001" \
+      --title "pure advection against OpenFOAM D = 0.001, $tag" "advection=$advection" \
+      --reference "backward characteristics=$advection"
+fi
+echo "jet in crossflow: results in $out (compare_*/: symmetry_plane.png, cross_planes.png, trajectory.png, planes.csv)"
