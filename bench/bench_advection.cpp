@@ -1,19 +1,40 @@
 // Throughput of one RK4 step with volume tracking, in particle-steps per second.
 //   build/bin/partrans_bench --benchmark_filter=Rk4
-// Particles fill the periodic ABC domain on a lattice; the gridded case samples the same
-// flow on a 64^3 (or 128^3) grid and interpolates trilinearly, as a measured field would be.
+// Particles fill the periodic ABC domain on a lattice; the gridded cases sample the same flow
+// on an N^3 grid and interpolate trilinearly, as a measured field would be, with the node
+// values stored in double or in float (`precision` 64 or 32).
+//
+// Particle order: lattice order is the favourable case (neighbouring particles use
+// neighbouring nodes). `Shuffled` puts the same particles in a random order, as after a long
+// run; `Sorted` shuffles them and then sorts them once by the grid's cells
+// (particle_sort.hpp). SortParticlesByCell is the cost of that sort, to set against the
+// steps it speeds up.
+//
+// Every benchmark reports the counters particles, threads, grid (nodes per axis) and, for
+// the gridded ones, precision (bits per stored node value).
 #include <benchmark/benchmark.h>
 
 #include <omp.h>
 
+#include <algorithm>
+#include <numeric>
+#include <random>
+#include <vector>
+
 #include "partrans/core/analytic_flows.hpp"
 #include "partrans/core/grid_field.hpp"
 #include "partrans/core/integrator.hpp"
+#include "partrans/core/particle_sort.hpp"
 #include "partrans/core/seeding.hpp"
 
 using namespace partrans;
 
 namespace {
+
+const ABCFlow& abc() {
+  static const ABCFlow flow(1, std::sqrt(2.0 / 3.0), std::sqrt(1.0 / 3.0));
+  return flow;
+}
 
 ParticleStore<3> lattice(std::size_t per_axis, const Box<3>& box) {
   ParticleStore<3> p;
@@ -21,9 +42,32 @@ ParticleStore<3> lattice(std::size_t per_axis, const Box<3>& box) {
   return p;
 }
 
-void run_steps(benchmark::State& state, const VelocityField<3>& field) {
-  omp_set_num_threads(static_cast<int>(state.range(1)));
-  auto particles = lattice(static_cast<std::size_t>(state.range(0)), field.domain());
+/// The same particles in a random order (fixed seed).
+ParticleStore<3> shuffled(const ParticleStore<3>& in) {
+  std::vector<std::size_t> perm(in.size());
+  std::iota(perm.begin(), perm.end(), 0);
+  std::shuffle(perm.begin(), perm.end(), std::mt19937_64(12345));
+  ParticleStore<3> out = in;
+  for (std::size_t k = 0; k < perm.size(); ++k) {
+    const std::size_t p = perm[k];
+    for (int a = 0; a < 3; ++a) out.position[a][k] = in.position[a][p];
+    out.nominal_volume[k] = in.nominal_volume[p];
+    out.log_volume[k] = in.log_volume[p];
+    out.concentration[k] = in.concentration[p];
+    out.weight[k] = in.weight[p];
+    out.id[k] = in.id[p];
+  }
+  return out;
+}
+
+template <class T>
+GridVelocityField<3, T> gridded(std::size_t n) {
+  const Grid<3> grid = Grid<3>::uniform(abc().domain(), {n, n, n});
+  return GridVelocityField<3, T>(grid, sample_on_grid<3>(abc(), grid, {0.0}), Interpolation::linear,
+                                 {true, true, true});
+}
+
+void run_steps(benchmark::State& state, const VelocityField<3>& field, ParticleStore<3> particles) {
   Integrator<3> rk4(TimeScheme::rk4);
   double t = 0;
   for (auto _ : state) {
@@ -33,26 +77,91 @@ void run_steps(benchmark::State& state, const VelocityField<3>& field) {
   }
   state.SetItemsProcessed(state.iterations() * static_cast<std::int64_t>(particles.size()));
   state.counters["particles"] = static_cast<double>(particles.size());
-  state.counters["threads"] = static_cast<double>(state.range(1));
+}
+
+enum class Order { lattice, shuffled, sorted };
+
+/// Arguments: particles per axis, threads, grid nodes per axis, precision (64 or 32).
+void grid_trilinear(benchmark::State& state, Order order) {
+  const auto per_axis = static_cast<std::size_t>(state.range(0));
+  const int threads = static_cast<int>(state.range(1));
+  const auto n = static_cast<std::size_t>(state.range(2));
+  const bool single = state.range(3) == 32;
+  omp_set_num_threads(threads);
+  auto run = [&](const auto& field) {
+    ParticleStore<3> particles = lattice(per_axis, field.domain());
+    if (order != Order::lattice) particles = shuffled(particles);
+    if (order == Order::sorted) ParticleSorter<3>(field.domain(), field.grid().axis(0).spacing()).sort(particles);
+    run_steps(state, field, std::move(particles));
+  };
+  if (single)
+    run(gridded<float>(n));
+  else
+    run(gridded<double>(n));
+  state.counters["threads"] = threads;
+  state.counters["grid"] = static_cast<double>(n);
+  state.counters["precision"] = single ? 32 : 64;
 }
 
 void Rk4AnalyticAbc(benchmark::State& state) {
-  const ABCFlow abc(1, std::sqrt(2.0 / 3.0), std::sqrt(1.0 / 3.0));
-  run_steps(state, abc);
+  const int threads = static_cast<int>(state.range(1));
+  omp_set_num_threads(threads);
+  run_steps(state, abc(), lattice(static_cast<std::size_t>(state.range(0)), abc().domain()));
+  state.counters["threads"] = threads;
 }
 
-void Rk4GridTrilinear(benchmark::State& state) {
-  const ABCFlow abc(1, std::sqrt(2.0 / 3.0), std::sqrt(1.0 / 3.0));
+void Rk4GridTrilinear(benchmark::State& state) { grid_trilinear(state, Order::lattice); }
+void Rk4GridTrilinearShuffled(benchmark::State& state) { grid_trilinear(state, Order::shuffled); }
+void Rk4GridTrilinearSorted(benchmark::State& state) { grid_trilinear(state, Order::sorted); }
+
+/// Sorting a shuffled store by the cells of an N^3 grid over the domain (each iteration
+/// sorts a fresh shuffled copy; the copy is not timed). Arguments: particles per axis,
+/// threads, grid nodes per axis.
+void SortParticlesByCell(benchmark::State& state) {
+  const int threads = static_cast<int>(state.range(1));
   const auto n = static_cast<std::size_t>(state.range(2));
-  const Grid<3> grid = Grid<3>::uniform(abc.domain(), {n, n, n});
-  const GridVelocityField<3> field(grid, sample_on_grid<3>(abc, grid, {0.0}), Interpolation::linear, {true, true, true});
-  run_steps(state, field);
+  omp_set_num_threads(threads);
+  const Box<3> box = abc().domain();
+  const ParticleStore<3> start = shuffled(lattice(static_cast<std::size_t>(state.range(0)), box));
+  ParticleSorter<3> sorter(box, box.extent(0) / double(n - 1));
+  ParticleStore<3> particles = start;
+  sorter.sort(particles);  // scratch space allocated once, as in a run
+  for (auto _ : state) {
+    state.PauseTiming();
+    particles = start;
+    state.ResumeTiming();
+    sorter.sort(particles);
+    benchmark::DoNotOptimize(particles.id.data());
+  }
+  state.SetItemsProcessed(state.iterations() * static_cast<std::int64_t>(start.size()));
+  state.counters["particles"] = static_cast<double>(start.size());
+  state.counters["threads"] = threads;
+  state.counters["grid"] = static_cast<double>(n);
+}
+
+/// 46^3 ~ 10^5, 100^3 = 10^6, 215^3 ~ 10^7 particles.
+void grid_sizes(benchmark::internal::Benchmark* b) {
+  b->ArgNames({"per_axis", "threads", "grid", "precision"});
+  for (int precision : {64, 32})
+    for (int per_axis : {46, 100, 215})
+      for (int threads : {1, 2}) b->Args({per_axis, threads, 128, precision});
+  for (int threads : {1, 2}) b->Args({100, threads, 64, 64});
+}
+
+void order_sizes(benchmark::internal::Benchmark* b) {
+  b->ArgNames({"per_axis", "threads", "grid", "precision"});
+  for (int precision : {64, 32})
+    for (int threads : {1, 2}) b->Args({100, threads, 128, precision});
 }
 
 }  // namespace
 
-// Arguments: particles per axis (100 -> 10^6 particles), threads, grid nodes per axis.
-BENCHMARK(Rk4AnalyticAbc)->Args({100, 1})->Args({100, 2})->Unit(benchmark::kMillisecond)->UseRealTime();
-BENCHMARK(Rk4GridTrilinear)
-    ->Args({100, 1, 64})->Args({100, 2, 64})->Args({100, 1, 128})->Args({100, 2, 128})
+BENCHMARK(Rk4AnalyticAbc)
+    ->ArgNames({"per_axis", "threads"})->Args({100, 1})->Args({100, 2})
+    ->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(Rk4GridTrilinear)->Apply(grid_sizes)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(Rk4GridTrilinearShuffled)->Apply(order_sizes)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(Rk4GridTrilinearSorted)->Apply(order_sizes)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(SortParticlesByCell)
+    ->ArgNames({"per_axis", "threads", "grid"})->Args({100, 1, 128})->Args({100, 2, 128})
     ->Unit(benchmark::kMillisecond)->UseRealTime();

@@ -1,6 +1,7 @@
 // Gridded velocity fields (grid_field.hpp): linear interpolation in time between snapshots,
 // validation of the data with messages that say where, the divergence being the trace of the
-// Jacobian actually interpolated, and periodic wrapping.
+// Jacobian actually interpolated, periodic wrapping, the fused linear path giving the bits of
+// the pointwise one, and float32 node values.
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
@@ -249,4 +250,144 @@ TEST(GridVelocityField, DescribeNamesOriginShapeAndOrder) {
   const GridVelocityField<2> f(g, {linear_snapshot(g, 0, {0, 0}, {0, 0, 0, 0})}, Interpolation::cubic, {}, "piv.vti");
   EXPECT_EQ(f.describe(), "piv.vti: 4x3 uniform grid, 1 snapshot(s), cubic interpolation");
   EXPECT_EQ(f.domain().upper, (Vec<2>{1, 1}));
+}
+
+namespace {
+
+/// Points that exercise every branch of the fused linear path: random ones inside, nodes and
+/// cell faces, the domain's faces, a period away and beyond the non-periodic faces, and NaN.
+template <int D>
+std::vector<Vec<D>> awkward_points(const Grid<D>& g, std::mt19937& rng) {
+  const Box<D> box = g.bounds();
+  std::vector<Vec<D>> pts;
+  for (int k = 0; k < 300; ++k) pts.push_back(random_point(box, rng));
+  std::uniform_int_distribution<std::size_t> node(0, g.node_count() - 1);
+  for (int k = 0; k < 50; ++k) pts.push_back(g.node(node(rng)));
+  std::uniform_real_distribution<double> u(-1.5, 2.5);
+  for (int k = 0; k < 200; ++k) {
+    Vec<D> x;
+    for (int a = 0; a < D; ++a) x[a] = box.lower[a] + u(rng) * box.extent(a);
+    pts.push_back(x);
+  }
+  for (int a = 0; a < D; ++a)
+    for (double edge : {box.lower[a], box.upper[a], std::nextafter(box.upper[a], -INFINITY),
+                        std::nextafter(box.lower[a], -INFINITY), std::nextafter(box.lower[a], INFINITY)}) {
+      Vec<D> x = random_point(box, rng);
+      x[a] = edge;
+      pts.push_back(x);
+    }
+  Vec<D> nan = random_point(box, rng);
+  nan[0] = std::numeric_limits<double>::quiet_NaN();
+  pts.push_back(nan);
+  return pts;
+}
+
+/// evaluate() (the fused linear path) against sample() and the trace (the pointwise path):
+/// the same bits, NaN where NaN, at times before, between and after the snapshots.
+template <int D, class T>
+void check_fused_linear_matches_pointwise(const VelocityField<D>& analytic, const Grid<D>& g,
+                                          std::array<bool, D> periodic, std::mt19937& rng) {
+  const GridVelocityField<D, T> f(g, sample_on_grid<D>(analytic, g, {0.0, 0.5, 1.25}), Interpolation::linear,
+                                  periodic);
+  const auto pts = awkward_points<D>(g, rng);
+  const std::size_t n = pts.size();
+  std::array<std::vector<double>, D> x, u;
+  for (int a = 0; a < D; ++a) {
+    u[a].assign(n, 0);
+    for (const auto& p : pts) x[a].push_back(p[a]);
+  }
+  std::vector<double> div(n);
+  ConstPoints<D> cx;
+  MutablePoints<D> mu;
+  for (int a = 0; a < D; ++a) cx.axis[a] = x[a].data(), mu.axis[a] = u[a].data();
+  cx.size = mu.size = n;
+  auto same = [](double a, double b) { return (std::isnan(a) && std::isnan(b)) || a == b; };
+  for (double t : {-1.0, 0.0, 0.3, 0.5, 0.9, 1.25, 7.0}) {
+    f.evaluate(t, cx, mu, div.data());
+    for (std::size_t p = 0; p < n; ++p) {
+      Vec<D> up;
+      std::array<double, D * D> J;
+      f.sample(t, pts[p], up, J);
+      double trace = 0;
+      for (int a = 0; a < D; ++a) trace += J[a * D + a];
+      ASSERT_TRUE(same(div[p], trace)) << "t = " << t << ", point " << p << ": " << div[p] << " vs " << trace;
+      for (int a = 0; a < D; ++a) ASSERT_TRUE(same(u[a][p], up[a])) << "t = " << t << ", point " << p;
+    }
+  }
+}
+
+}  // namespace
+
+TEST(GridVelocityField, FusedLinearPathGivesTheBitsOfThePointwisePath) {
+  std::mt19937 rng(11);
+  const Box<2> box2{{-0.3, 0.1}, {1.1, 0.9}};
+  const Swirl swirl(1.5);
+  for (const Grid<2>& g : {Grid<2>::uniform(box2, {13, 9}), rectilinear<2>(box2, 11, rng)})
+    for (auto periodic : {std::array<bool, 2>{}, std::array<bool, 2>{true, false}, std::array<bool, 2>{true, true}}) {
+      check_fused_linear_matches_pointwise<2, double>(swirl, g, periodic, rng);
+      check_fused_linear_matches_pointwise<2, float>(swirl, g, periodic, rng);
+    }
+  const Box<3> box3{{0, 0, 0}, {1, 1, 1}};
+  const Deformation3D deformation(3);
+  for (const Grid<3>& g : {Grid<3>::uniform(box3, {9, 7, 8}), rectilinear<3>(box3, 7, rng)})
+    for (auto periodic : {std::array<bool, 3>{}, std::array<bool, 3>{false, true, true}}) {
+      check_fused_linear_matches_pointwise<3, double>(deformation, g, periodic, rng);
+      check_fused_linear_matches_pointwise<3, float>(deformation, g, periodic, rng);
+    }
+}
+
+// Node values rounded to float (relative error at most 2^-24) move the interpolated velocity
+// by at most 2^-24 max |u| (the weights are a partition of unity, all >= 0) and each
+// derivative by at most 2 / h times that.
+TEST(GridVelocityField, Float32ValuesGiveVelocitiesWithinFloatRounding) {
+  const ABCFlow abc(1, std::sqrt(2.0 / 3.0), std::sqrt(1.0 / 3.0));
+  const Grid<3> g = Grid<3>::uniform(abc.domain(), {33, 33, 33});
+  const auto snaps = sample_on_grid<3>(abc, g, {0.0});
+  const GridVelocityField<3> f64(g, snaps, Interpolation::linear, {true, true, true});
+  const GridVelocityField<3, float> f32(g, snaps, Interpolation::linear, {true, true, true});
+  double umax = 0;
+  for (double v : snaps[0].values) umax = std::max(umax, std::abs(v));
+  for (std::size_t k = 0; k < snaps[0].values.size(); ++k)
+    ASSERT_EQ(f32.snapshots()[0].values[k], static_cast<float>(snaps[0].values[k]));
+  const double du = 0x1p-24 * umax * (1 + 1e-12), ddiv = 3 * 2 / g.axis(0).spacing() * du;
+  std::mt19937 rng(5);
+  const std::size_t n = 2000;
+  std::array<std::vector<double>, 3> x, u64, u32;
+  for (std::size_t p = 0; p < n; ++p) {
+    const Vec<3> xp = random_point(abc.domain(), rng);
+    for (int a = 0; a < 3; ++a) x[a].push_back(xp[a]);
+  }
+  std::vector<double> d64(n), d32(n);
+  ConstPoints<3> cx;
+  MutablePoints<3> m64, m32;
+  for (int a = 0; a < 3; ++a) {
+    u64[a].resize(n), u32[a].resize(n);
+    cx.axis[a] = x[a].data(), m64.axis[a] = u64[a].data(), m32.axis[a] = u32[a].data();
+  }
+  cx.size = m64.size = m32.size = n;
+  f64.evaluate(0, cx, m64, d64.data());
+  f32.evaluate(0, cx, m32, d32.data());
+  double worst_u = 0, worst_div = 0;
+  for (std::size_t p = 0; p < n; ++p) {
+    for (int a = 0; a < 3; ++a) worst_u = std::max(worst_u, std::abs(u32[a][p] - u64[a][p]));
+    worst_div = std::max(worst_div, std::abs(d32[p] - d64[p]));
+  }
+  EXPECT_LE(worst_u, du);
+  EXPECT_LE(worst_div, ddiv);
+  EXPECT_GT(worst_u, 0.0);  // the values did change: the field is really float
+  EXPECT_THAT(f32.describe(), HasSubstr("linear interpolation, float32 values"));
+}
+
+TEST(GridVelocityField, Float32RejectsValuesBeyondItsRange) {
+  const Grid<2> g = Grid<2>::uniform({{0, 0}, {1, 1}}, {3, 3});
+  Snapshot s = linear_snapshot(g, 0, {0, 0}, {0, 0, 0, 0});
+  s.values[7] = 1e39;
+  EXPECT_NO_THROW(GridVelocityField<2>(g, {s}, Interpolation::linear));
+  try {
+    GridVelocityField<2, float> f(g, {s}, Interpolation::linear, {}, "big.vti");
+    ADD_FAILURE() << "expected InputError";
+  } catch (const InputError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("big.vti: velocity 1e+39 (component y) in snapshot 0 at node 3 is beyond the "
+                                    "range of float32 values"));
+  }
 }

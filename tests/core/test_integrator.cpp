@@ -1,6 +1,7 @@
 // Runge-Kutta stepping of positions and log-volumes (integrator.hpp): measured orders of
 // Euler, RK2 and RK4 on trajectories and on volumes, the exact volume growth of docs/method.md §6, case 4,
-// the time nodes of the stages, and independence from the thread count.
+// the time nodes of the stages, independence from the thread count, and the same bits from
+// a field's fused `advance` as from the batched stages.
 #include <gtest/gtest.h>
 #include <omp.h>
 
@@ -8,6 +9,7 @@
 #include <numbers>
 
 #include "partrans/core/analytic_flows.hpp"
+#include "partrans/core/grid_field.hpp"
 #include "partrans/core/integrator.hpp"
 
 using namespace partrans;
@@ -57,6 +59,22 @@ double rotation_error(TimeScheme scheme, int steps) {
 
 struct RiccatiErrors {
   double position, log_volume;
+};
+
+/// Forwards `evaluate` only, as a field that wraps another does: the integrator falls back
+/// to the batched stages.
+template <int D>
+class EvaluateOnly : public VelocityField<D> {
+public:
+  explicit EvaluateOnly(const VelocityField<D>& f) : f_(f) {}
+  Box<D> domain() const override { return f_.domain(); }
+  std::array<bool, D> periodic() const override { return f_.periodic(); }
+  void evaluate(double t, ConstPoints<D> x, MutablePoints<D> u, double* div) const override { f_.evaluate(t, x, u, div); }
+  void sample(double t, const Vec<D>& x, Vec<D>& u, std::array<double, D * D>& g) const override { f_.sample(t, x, u, g); }
+  std::string describe() const override { return "evaluate only"; }
+
+private:
+  const VelocityField<D>& f_;
 };
 
 RiccatiErrors riccati_error(TimeScheme scheme, int steps) {
@@ -198,4 +216,40 @@ TEST(Integrator, SameResultAtOneAndTwoThreads) {
   omp_set_num_threads(saved);
   for (int a = 0; a < 3; ++a) EXPECT_EQ(one.position[a], two.position[a]);
   EXPECT_EQ(one.log_volume, two.log_volume);
+}
+
+// The fused path (all stages of a particle at once: PointwiseField::advance, and the gridded
+// field's linear path) gives the bits of the batched stages, for every scheme, on analytic and
+// gridded fields with time interpolation between snapshots, including particles that leave the
+// grid during a stage, and for a store size that is not a multiple of the block of points.
+TEST(Integrator, FusedStepGivesTheBitsOfTheBatchedStages) {
+  const Deformation3D deformation(3);
+  const Grid<3> g = Grid<3>::uniform(deformation.domain(), {12, 10, 11});
+  const auto snaps = sample_on_grid<3>(deformation, g, {0.0, 0.2, 0.45});
+  const GridVelocityField<3> linear(g, snaps, Interpolation::linear, {true, false, false});
+  const GridVelocityField<3, float> linear32(g, snaps, Interpolation::linear);
+  const GridVelocityField<3> cubic(g, snaps, Interpolation::cubic);
+  ParticleStore<3> start;
+  for (int k = 0; k < 1003; ++k)
+    start.add({-0.05 + 1.1 * std::fmod(k * 0.618034, 1.0), -0.05 + 1.1 * std::fmod(k * 0.41421, 1.0),
+               std::fmod(k * 0.7320508, 1.0)},
+              1e-4, 1);
+  const VelocityField<3>* fields[] = {&deformation, &linear, &linear32, &cubic};
+  for (const VelocityField<3>* f : fields)
+    for (TimeScheme scheme : {TimeScheme::euler, TimeScheme::rk2, TimeScheme::rk4}) {
+      ParticleStore<3> fused = start, staged = start, fallback = start;
+      Integrator<3> a(scheme), b(scheme), c(scheme);
+      const EvaluateOnly<3> wrapped(*f);
+      for (int n = 0; n < 6; ++n) {
+        a.step(*f, fused, n * 0.1, 0.1);
+        b.step_staged(*f, staged, n * 0.1, 0.1);
+        c.step(wrapped, fallback, n * 0.1, 0.1);
+      }
+      for (int d = 0; d < 3; ++d) {
+        EXPECT_EQ(fused.position[d], staged.position[d]) << f->describe() << ", order " << order_of(scheme);
+        EXPECT_EQ(fallback.position[d], staged.position[d]) << f->describe() << ", order " << order_of(scheme);
+      }
+      EXPECT_EQ(fused.log_volume, staged.log_volume) << f->describe() << ", order " << order_of(scheme);
+      EXPECT_EQ(fallback.log_volume, staged.log_volume) << f->describe() << ", order " << order_of(scheme);
+    }
 }

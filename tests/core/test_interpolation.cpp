@@ -1,6 +1,7 @@
 // Tensor-product interpolation (interpolation.hpp): exactness on the polynomials each order
 // must reproduce, on uniform and rectilinear grids, with the analytic gradient; measured
-// orders of convergence; periodic axes; clamping outside the grid.
+// orders of convergence; periodic axes; clamping outside the grid; the value-and-diagonal
+// linear kernel giving the bits of the general one, with double and float values.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -341,4 +342,44 @@ TEST(Interpolation, InterleavedComponents) {
   EXPECT_NEAR(grad[1], 0.9, 1e-13);   // d v0 / dy
   EXPECT_NEAR(grad[2], 2, 1e-13);
   EXPECT_NEAR(grad[3], -1, 1e-13);
+}
+
+// linear_value_and_diagonal gives, bit for bit, the value and the diagonal of the Jacobian
+// that interpolate<D, 2, D> gives, for double values and for float ones (converted exactly to
+// double in both), on uniform and rectilinear grids, inside and clamped outside.
+template <class T>
+class LinearValueAndDiagonal : public ::testing::Test {};
+TYPED_TEST_SUITE(LinearValueAndDiagonal, Dims);
+
+TYPED_TEST(LinearValueAndDiagonal, GivesTheBitsOfTheGeneralKernel) {
+  constexpr int D = TypeParam::value;
+  std::mt19937 rng(17);
+  std::uniform_real_distribution<double> value(-2, 2), beyond(-0.5, 1.5);
+  for (const Grid<D>& g : {uniform_grid<D>(7), rectilinear_grid<D>(6, rng)}) {
+    std::vector<double> v(g.node_count() * D);
+    for (double& x : v) x = value(rng);
+    const std::vector<float> vf(v.begin(), v.end());
+    const std::vector<double> vfd(vf.begin(), vf.end());
+    const Box<D> box = g.bounds();
+    for (int trial = 0; trial < 300; ++trial) {
+      Vec<D> x = random_point(box, rng);
+      if (trial % 3 == 0)
+        for (int a = 0; a < D; ++a) x[a] = box.lower[a] + beyond(rng) * box.extent(a);
+      std::array<Stencil<2>, D> st;
+      for (int a = 0; a < D; ++a) st[a] = linear_stencil(g.axis(a), x[a]);
+      double u[D], grad[D * D], u2[D], diag[D];
+      interpolate<D, 2, D>(g, v.data(), st, u, grad);
+      linear_value_and_diagonal<D>(g, v.data(), st, u2, diag);
+      for (int a = 0; a < D; ++a) {
+        ASSERT_EQ(u2[a], u[a]);
+        ASSERT_EQ(diag[a], grad[a * D + a]);
+      }
+      interpolate<D, 2, D>(g, vfd.data(), st, u, grad);
+      linear_value_and_diagonal<D>(g, vf.data(), st, u2, diag);
+      for (int a = 0; a < D; ++a) {
+        ASSERT_EQ(u2[a], u[a]);
+        ASSERT_EQ(diag[a], grad[a * D + a]);
+      }
+    }
+  }
 }

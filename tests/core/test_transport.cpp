@@ -1,12 +1,18 @@
 // The transport step (transport.hpp): the mass ledger closes to round-off at every step with
 // inflow, outflow and relaxation, in 2D and 3D; inflow follows the flux over long runs; a
 // Gaussian hill comes back after one turn of solid-body rotation (docs/method.md §6, case 1); periodic
-// axes conserve mass; the step report; the same bits at 1 and 2 threads.
+// axes conserve mass; the step report; the same bits at 1 and 2 threads; sorting by cell
+// changes the order of the particles only; a step allocates nothing (counted by replacing
+// operator new in this program).
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <omp.h>
 
+#include <atomic>
 #include <cmath>
+#include <cstdlib>
+#include <map>
+#include <new>
 #include <numbers>
 
 #include "partrans/core/analytic_flows.hpp"
@@ -15,6 +21,21 @@
 #include "partrans/core/transport.hpp"
 
 using namespace partrans;
+
+// Every allocation through operator new while `counting` is set is counted. Not inlined: the
+// compiler would otherwise see free() applied to what new returned and warn.
+namespace {
+std::atomic<bool> counting{false};
+std::atomic<std::size_t> allocations{0};
+}  // namespace
+
+[[gnu::noinline]] void* operator new(std::size_t size) {
+  if (counting.load(std::memory_order_relaxed)) allocations.fetch_add(1, std::memory_order_relaxed);
+  if (void* p = std::malloc(size ? size : 1)) return p;
+  throw std::bad_alloc();
+}
+[[gnu::noinline]] void operator delete(void* p) noexcept { std::free(p); }
+[[gnu::noinline]] void operator delete(void* p, std::size_t) noexcept { std::free(p); }
 
 namespace {
 
@@ -272,4 +293,122 @@ TEST(Transport, SameBitsAtOneAndTwoThreads) {
   EXPECT_EQ(one.log_volume, two.log_volume);
   EXPECT_EQ(one.weight, two.weight);
   EXPECT_EQ(r1, r2);
+}
+
+namespace {
+
+/// The ABC flow sampled on 17^3 nodes, periodic in x and y only: particles leave through the
+/// z faces, so outflow and compaction happen every step.
+struct AbcChannel {
+  ABCFlow abc{1, std::sqrt(2.0 / 3.0), std::sqrt(1.0 / 3.0)};
+  Grid<3> grid = Grid<3>::uniform(abc.domain(), {17, 17, 17});
+  GridVelocityField<3> field{grid, sample_on_grid<3>(abc, grid, {0.0}), Interpolation::linear, {true, true, false}};
+  ParticleStore<3> seeds() const {
+    ParticleStore<3> ps;
+    seed_lattice<3>(ps, abc.domain(), 0.15, Profile<3>{ProfileShape::gaussian, {2, 3, 3}, 1.5, 1.0});
+    return ps;
+  }
+};
+
+/// Index of each id in a store.
+std::map<std::uint64_t, std::size_t> by_id(const ParticleStore<3>& ps) {
+  std::map<std::uint64_t, std::size_t> m;
+  for (std::size_t p = 0; p < ps.size(); ++p) m[ps.id[p]] = p;
+  return m;
+}
+
+}  // namespace
+
+// Sorting before steps 1, 4, 7, ...: each particle (by id) ends with the bits it has without
+// sorting (every per-particle update is independent of the order), the store is in bin order
+// of the positions before each sorted step, and the ledger closes; the totals differ by
+// round-off only (they are summed in store order).
+TEST(Transport, SortingByCellChangesOnlyTheOrder) {
+  const AbcChannel c;
+  TransportOptions plain_opt{TimeScheme::rk4, Method::relax, 0.5};
+  plain_opt.diffusion = DiffusionMethod::random_walk;
+  plain_opt.diffusivity = 1e-3;
+  TransportOptions sort_opt = plain_opt;
+  sort_opt.sort_every = 3;
+  sort_opt.sort_spacing = c.grid.axis(0).spacing();
+  Transport<3> unsorted(c.field, c.seeds(), plain_opt), sorted(c.field, c.seeds(), sort_opt);
+  ASSERT_TRUE(sorted.sorter().has_value());
+  EXPECT_FALSE(unsorted.sorter().has_value());
+  ParticleSorter<3> reference(c.field.domain(), sort_opt.sort_spacing);
+  const double dt = 0.05;
+  for (int n = 0; n < 10; ++n) {
+    ParticleStore<3> before = sorted.particles();
+    if (n % 3 == 0) reference.sort(before);
+    unsorted.step(n * dt, dt);
+    sorted.step(n * dt, dt);
+    // The order after the step is `before`'s, less the particles that left.
+    const auto after = by_id(sorted.particles());
+    std::vector<std::uint64_t> expected;
+    for (std::uint64_t id : before.id)
+      if (after.count(id)) expected.push_back(id);
+    ASSERT_EQ(sorted.particles().id, expected) << "step " << n + 1;
+    const MassLedger& l = sorted.ledger();
+    ASSERT_LE(std::abs(l.residual()), 1e-12 * l.scale()) << "step " << n + 1;
+  }
+  const ParticleStore<3>& a = unsorted.particles();
+  const ParticleStore<3>& b = sorted.particles();
+  ASSERT_EQ(a.size(), b.size());
+  ASSERT_NE(a.id, b.id);
+  const auto index = by_id(b);
+  for (std::size_t p = 0; p < a.size(); ++p) {
+    const std::size_t q = index.at(a.id[p]);
+    for (int d = 0; d < 3; ++d) ASSERT_EQ(a.position[d][p], b.position[d][q]) << "id " << a.id[p];
+    ASSERT_EQ(a.log_volume[p], b.log_volume[q]);
+    ASSERT_EQ(a.weight[p], b.weight[q]);
+    ASSERT_EQ(a.concentration[p], b.concentration[q]);
+    ASSERT_EQ(a.nominal_volume[p], b.nominal_volume[q]);
+  }
+  const MassLedger &la = unsorted.ledger(), &lb = sorted.ledger();
+  EXPECT_GT(la.outflow.value(), 0.0);
+  EXPECT_NEAR(la.in_domain, lb.in_domain, 1e-13 * la.scale());
+  EXPECT_NEAR(la.outflow.value(), lb.outflow.value(), 1e-13 * la.scale());
+  EXPECT_NEAR(la.relax.value(), lb.relax.value(), 1e-13 * la.scale());
+  EXPECT_THROW(Transport<3>(c.field, {}, [] {
+                 TransportOptions o;
+                 o.sort_every = 2;
+                 return o;
+               }()),
+               ConfigError);
+}
+
+// Once the store has stopped growing, a step (advection in a gridded field, boundaries with
+// outflow, random walk, relaxation, sorting, the ledger, the step report) allocates nothing,
+// through the fused path and through the batched stages alike.
+TEST(Transport, StepsDoNotAllocate) {
+  const AbcChannel c;
+  TransportOptions opt{TimeScheme::rk4, Method::rsf_relax, 0.5};
+  opt.diffusion = DiffusionMethod::random_walk;
+  opt.diffusivity = 1e-3;
+  opt.sort_every = 2;
+  opt.sort_spacing = c.grid.axis(0).spacing();
+  Transport<3> tr(c.field, c.seeds(), opt);
+  const double dt = 0.05;
+  int n = 0;
+  allocations = 0;
+  counting = true;
+  for (; n < 2; ++n) tr.step(n * dt, dt);  // scratch space is allocated here
+  counting = false;
+  EXPECT_GT(allocations.load(), 0u);  // the counting works
+  const std::size_t before = tr.particles().size();
+  allocations = 0;
+  counting = true;
+  for (; n < 8; ++n) tr.step(n * dt, dt);
+  counting = false;
+  EXPECT_EQ(allocations.load(), 0u);
+  EXPECT_LT(tr.particles().size(), before);  // outflow did compact the store
+
+  // A field without `advance`: the integrator's batched stages reuse their scratch arrays.
+  ParticleStore<3> ps = c.seeds();
+  Integrator<3> rk4(TimeScheme::rk4);
+  rk4.step_staged(c.field, ps, 0, dt);
+  allocations = 0;
+  counting = true;
+  for (int k = 1; k < 4; ++k) rk4.step_staged(c.field, ps, k * dt, dt);
+  counting = false;
+  EXPECT_EQ(allocations.load(), 0u);
 }

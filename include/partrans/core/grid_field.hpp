@@ -2,9 +2,11 @@
 // A velocity field given at the nodes of a structured grid, steady (one snapshot) or as a
 // sequence of snapshots with times, linear in time between them.
 #include <algorithm>
+#include <cmath>
 #include <limits>
 #include <memory>
 #include <string>
+#include <type_traits>
 #include <utility>
 #include <vector>
 
@@ -18,48 +20,60 @@
 namespace partrans {
 
 /// One snapshot: `values[node * D + c]` is component c at a node (x fastest, as in VTK).
-struct Snapshot {
+/// Fields are built from double values; a GridVelocityField<D, float> keeps them as float.
+template <class T = double>
+struct BasicSnapshot {
   double time = 0;
-  std::vector<double> values;
+  std::vector<T> values;
 };
+using Snapshot = BasicSnapshot<double>;
 
 /// Per node: 1 where the field has data, 0 where it has none (a PIV vector rejected by its
 /// status, a fill value, a point outside the source mesh). Empty: valid everywhere.
 using ValidityMask = std::vector<unsigned char>;
 
-template <int D>
-class GridVelocityField : public PointwiseField<D, GridVelocityField<D>> {
+/// Node values are stored as T (double, or float for half the memory and memory traffic);
+/// interpolation, time blending and everything downstream are in double either way.
+template <int D, class T = double>
+class GridVelocityField : public PointwiseField<D, GridVelocityField<D, T>> {
+  static_assert(std::is_same_v<T, double> || std::is_same_v<T, float>, "GridVelocityField: double or float values");
+  using Base = PointwiseField<D, GridVelocityField<D, T>>;
+
 public:
+  using value_type = T;
+
   /// Snapshots must have strictly increasing times, the grid's node count times D values
   /// each, and finite values at every valid node. `valid` (one entry per node, shared by all
   /// snapshots; empty: all valid) marks nodes without data: their values are ignored, and a
   /// point whose interpolation stencil gives weight to one of them gets NaN velocity and
   /// divergence, so that the transport removes it into the ledger's `invalid` account instead
   /// of moving it with made-up values. `origin` names the data in messages (a file name).
+  /// With T = float the values are rounded to float after these checks; a value beyond
+  /// float's range is an InputError.
   GridVelocityField(Grid<D> grid, std::vector<Snapshot> snapshots, Interpolation order,
                     std::array<bool, D> periodic = {}, std::string origin = "grid field",
                     ValidityMask valid = {})
-      : grid_(std::move(grid)), snapshots_(std::move(snapshots)), order_(order),
-        periodic_(periodic), origin_(std::move(origin)), valid_(std::move(valid)) {
-    PARTRANS_REQUIRE(!snapshots_.empty(), InputError, origin_ + ": no velocity snapshot");
+      : grid_(std::move(grid)), order_(order), periodic_(periodic), origin_(std::move(origin)),
+        valid_(std::move(valid)) {
+    PARTRANS_REQUIRE(!snapshots.empty(), InputError, origin_ + ": no velocity snapshot");
     PARTRANS_REQUIRE(valid_.empty() || valid_.size() == grid_.node_count(), InputError,
                      fmt::format("{}: validity mask has {} entries, expected {} (one per node)", origin_,
                                  valid_.size(), grid_.node_count()));
     if (std::all_of(valid_.begin(), valid_.end(), [](unsigned char v) { return v != 0; })) valid_.clear();
     const std::size_t expected = grid_.node_count() * D;
-    for (std::size_t s = 0; s < snapshots_.size(); ++s) {
-      const auto& snap = snapshots_[s];
+    for (std::size_t s = 0; s < snapshots.size(); ++s) {
+      const auto& snap = snapshots[s];
       PARTRANS_REQUIRE(snap.values.size() == expected, InputError,
                        fmt::format("{}: snapshot {} has {} values, expected {} ({} nodes x {})",
                                    origin_, s, snap.values.size(), expected, grid_.node_count(), D));
       if (s > 0)
-        PARTRANS_REQUIRE(snap.time > snapshots_[s - 1].time, InputError,
+        PARTRANS_REQUIRE(snap.time > snapshots[s - 1].time, InputError,
                          fmt::format("{}: snapshot times must increase (snapshot {} at t = {} "
                                      "follows t = {})",
-                                     origin_, s, snap.time, snapshots_[s - 1].time));
+                                     origin_, s, snap.time, snapshots[s - 1].time));
       for (std::size_t k = 0; k < snap.values.size(); ++k) {
         if (!valid_.empty() && !valid_[k / D]) {
-          snapshots_[s].values[k] = 0;  // never used: stencils touching it give NaN
+          snapshots[s].values[k] = 0;  // never used: stencils touching it give NaN
           continue;
         }
         if (!std::isfinite(snap.values[k])) {
@@ -73,12 +87,22 @@ public:
         }
       }
     }
+    store(std::move(snapshots));
+    for (int a = 0; a < D; ++a) {
+      const Axis& ax = grid_.axis(a);
+      inverse_spacing_[a].resize(ax.size() - 1);
+      for (std::size_t i = 0; i + 1 < ax.size(); ++i) inverse_spacing_[a][i] = 1 / (ax.node(i + 1) - ax.node(i));
+      // Below this offset from the axis start (x - lo)/period rounds to less than 1, so a
+      // point inside the period wraps to itself without a division and a floor.
+      no_wrap_below_[a] = (ax.last() - ax.first()) * (1 - 0x1p-50);
+    }
   }
 
   Box<D> domain() const override { return grid_.bounds(); }
   std::array<bool, D> periodic() const override { return periodic_; }
   const Grid<D>& grid() const { return grid_; }
-  const std::vector<Snapshot>& snapshots() const { return snapshots_; }
+  /// The snapshots as stored (values of type T).
+  const std::vector<BasicSnapshot<T>>& snapshots() const { return snapshots_; }
   Interpolation order() const { return order_; }
   /// What the data is, for messages: a file name or a description.
   const std::string& origin() const { return origin_; }
@@ -88,41 +112,125 @@ public:
   std::string describe() const override {
     std::string shape;
     for (int a = 0; a < D; ++a) shape += fmt::format("{}{}", a ? "x" : "", grid_.shape(a));
-    return fmt::format("{}: {} {} grid, {} snapshot(s), {} interpolation", origin_, shape,
+    return fmt::format("{}: {} {} grid, {} snapshot(s), {} interpolation{}", origin_, shape,
                        grid_.is_uniform() ? "uniform" : "rectilinear", snapshots_.size(),
-                       order_ == Interpolation::linear ? "linear" : "cubic");
+                       order_ == Interpolation::linear ? "linear" : "cubic",
+                       std::is_same_v<T, float> ? ", float32 values" : "");
   }
 
   /// Pointwise value and Jacobian (grad may be null). Times outside the snapshots' range
   /// use the nearest snapshot.
   void at(double t, const Vec<D>& x, Vec<D>& u, double* grad) const {
-    std::size_t s0 = 0;
-    double w1 = 0;
-    if (snapshots_.size() > 1 && t > snapshots_.front().time) {
-      const auto it = std::upper_bound(snapshots_.begin(), snapshots_.end(), t,
-                                       [](double v, const Snapshot& s) { return v < s.time; });
-      if (it == snapshots_.end()) {
-        s0 = snapshots_.size() - 1;
-      } else {
-        s0 = static_cast<std::size_t>(it - snapshots_.begin()) - 1;
-        w1 = (t - snapshots_[s0].time) / (snapshots_[s0 + 1].time - snapshots_[s0].time);
-      }
-    }
+    const TimeSlice ts = slice(t);
     Vec<D> xw = wrapped(x);
     if (order_ == Interpolation::linear) {
       std::array<Stencil<2>, D> st;
       for (int a = 0; a < D; ++a) st[a] = linear_stencil(grid_.axis(a), xw[a]);
       if (!valid_.empty() && touches_invalid(st)) return no_data(u, grad);
-      blend(st, s0, w1, u, grad);
+      blend(st, ts, u, grad);
     } else {
       std::array<Stencil<4>, D> st;
       for (int a = 0; a < D; ++a) st[a] = cubic_stencil(grid_.axis(a), xw[a], periodic_[a]);
       if (!valid_.empty() && touches_invalid(st)) return no_data(u, grad);
-      blend(st, s0, w1, u, grad);
+      blend(st, ts, u, grad);
     }
   }
 
+  /// Linear interpolation without a validity mask takes a fused path: the time is located
+  /// once per batch instead of once per point, only the Jacobian's diagonal is computed,
+  /// 1/h comes from a table and points inside a periodic axis skip the wrap. Same bits as
+  /// `at` followed by the trace (the tests compare them).
+  void evaluate(double t, ConstPoints<D> x, MutablePoints<D> u, double* div) const override {
+    if (!fused_linear()) return Base::evaluate(t, x, u, div);
+    this->evaluate_with(linear_evaluator(t), x, u, div);
+  }
+  bool advance(const RkTableau& scheme, double t, double dt, MutablePoints<D> x, double* log_volume) const override {
+    if (!fused_linear()) return Base::advance(scheme, t, dt, x, log_volume);
+    this->advance_with([this](double ts) { return linear_evaluator(ts); }, scheme, t, dt, x, log_volume);
+    return true;
+  }
+
+  /// u and div u of the linear interpolant at time t (see `evaluate`): `e(x, u)` returns div u.
+  /// Only for linear interpolation without a validity mask.
+  auto linear_evaluator(double t) const {
+    const TimeSlice ts = slice(t);
+    return [this, ts](const Vec<D>& x, Vec<D>& u) {
+      // Built in place: a default-constructed array of stencils would be zeroed first.
+      const auto st = [&]<std::size_t... A>(std::index_sequence<A...>) {
+        return std::array<Stencil<2>, D>{fused_linear_stencil(int(A), x[A])...};
+      }(std::make_index_sequence<D>{});
+      Vec<D> g;
+      linear_value_and_diagonal<D>(grid_, snapshots_[ts.s0].values.data(), st, u.data(), g.data());
+      if (ts.w1 > 0) {
+        Vec<D> u1, g1;
+        linear_value_and_diagonal<D>(grid_, snapshots_[ts.s0 + 1].values.data(), st, u1.data(), g1.data());
+        for (int c = 0; c < D; ++c) u[c] += ts.w1 * (u1[c] - u[c]);
+        for (int c = 0; c < D; ++c) g[c] += ts.w1 * (g1[c] - g[c]);
+      }
+      double d = 0;
+      for (int a = 0; a < D; ++a) d += g[a];
+      return d;
+    };
+  }
+
 private:
+  /// Snapshot s0 blended with s0 + 1 by w1 (w1 = 0: s0 alone).
+  struct TimeSlice {
+    std::size_t s0 = 0;
+    double w1 = 0;
+  };
+  TimeSlice slice(double t) const {
+    TimeSlice ts;
+    if (snapshots_.size() > 1 && t > snapshots_.front().time) {
+      const auto it = std::upper_bound(snapshots_.begin(), snapshots_.end(), t,
+                                       [](double v, const BasicSnapshot<T>& s) { return v < s.time; });
+      if (it == snapshots_.end()) {
+        ts.s0 = snapshots_.size() - 1;
+      } else {
+        ts.s0 = static_cast<std::size_t>(it - snapshots_.begin()) - 1;
+        ts.w1 = (t - snapshots_[ts.s0].time) / (snapshots_[ts.s0 + 1].time - snapshots_[ts.s0].time);
+      }
+    }
+    return ts;
+  }
+
+  bool fused_linear() const { return order_ == Interpolation::linear && valid_.empty(); }
+
+  /// wrapped() then linear_stencil() along axis a, with the same arithmetic.
+  Stencil<2> fused_linear_stencil(int a, double x) const {
+    const Axis& axis = grid_.axis(a);
+    if (periodic_[a]) {
+      const double lo = axis.first(), period = axis.last() - lo, d = x - lo;
+      x = (d > 0 && d < no_wrap_below_[a]) ? lo + d : lo + d - period * std::floor(d / period);
+    }
+    x = std::clamp(x, axis.first(), axis.last());
+    const std::size_t i = axis.cell(x);
+    const double h = axis.node(i + 1) - axis.node(i);
+    const double s = (x - axis.node(i)) / h;
+    const double inv = inverse_spacing_[a][i];
+    return Stencil<2>{{i, i + 1}, {1 - s, s}, {-inv, inv}};
+  }
+
+  void store(std::vector<Snapshot>&& snapshots) {
+    if constexpr (std::is_same_v<T, double>) {
+      snapshots_ = std::move(snapshots);
+    } else {
+      snapshots_.reserve(snapshots.size());
+      for (std::size_t s = 0; s < snapshots.size(); ++s) {
+        BasicSnapshot<T> out{snapshots[s].time, std::vector<T>(snapshots[s].values.size())};
+        for (std::size_t k = 0; k < out.values.size(); ++k) {
+          out.values[k] = static_cast<T>(snapshots[s].values[k]);
+          PARTRANS_REQUIRE(std::isfinite(out.values[k]), InputError,
+                           fmt::format("{}: velocity {} (component {}) in snapshot {} at node {} is beyond the "
+                                       "range of float32 values",
+                                       origin_, snapshots[s].values[k], axis_name(int(k % D)), s, k / D));
+        }
+        snapshots[s].values = {};  // release the double copy as we go
+        snapshots_.push_back(std::move(out));
+      }
+    }
+  }
+
   /// True when a node with nonzero value or derivative weight in the stencil has no data.
   template <int W>
   bool touches_invalid(const std::array<Stencil<W>, D>& st) const {
@@ -157,26 +265,27 @@ private:
   }
 
   template <int W>
-  void blend(const std::array<Stencil<W>, D>& st, std::size_t s0, double w1, Vec<D>& u,
-             double* grad) const {
-    interpolate<D, W, D>(grid_, snapshots_[s0].values.data(), st, u.data(), grad);
-    if (w1 > 0) {
+  void blend(const std::array<Stencil<W>, D>& st, TimeSlice ts, Vec<D>& u, double* grad) const {
+    interpolate<D, W, D>(grid_, snapshots_[ts.s0].values.data(), st, u.data(), grad);
+    if (ts.w1 > 0) {
       Vec<D> u1;
       std::array<double, D * D> g1;
-      interpolate<D, W, D>(grid_, snapshots_[s0 + 1].values.data(), st, u1.data(),
+      interpolate<D, W, D>(grid_, snapshots_[ts.s0 + 1].values.data(), st, u1.data(),
                            grad ? g1.data() : nullptr);
-      for (int c = 0; c < D; ++c) u[c] += w1 * (u1[c] - u[c]);
+      for (int c = 0; c < D; ++c) u[c] += ts.w1 * (u1[c] - u[c]);
       if (grad)
-        for (int k = 0; k < D * D; ++k) grad[k] += w1 * (g1[k] - grad[k]);
+        for (int k = 0; k < D * D; ++k) grad[k] += ts.w1 * (g1[k] - grad[k]);
     }
   }
 
   Grid<D> grid_;
-  std::vector<Snapshot> snapshots_;
+  std::vector<BasicSnapshot<T>> snapshots_;
   Interpolation order_;
   std::array<bool, D> periodic_;
   std::string origin_;
   ValidityMask valid_;
+  std::array<std::vector<double>, D> inverse_spacing_;  ///< per axis, 1 / (x_{i+1} - x_i) per cell
+  Vec<D> no_wrap_below_{};
 };
 
 /// Samples any field at the nodes of `grid` at the given times.

@@ -3,7 +3,8 @@
 //   dx/dt = u(x, t),   d(ln V)/dt = div u(x, t),
 // integrated with the same stages, so volumes are as accurate as trajectories. The schemes
 // offered (Euler, midpoint RK2, classical RK4) have only a sub-diagonal Butcher matrix, so a
-// step needs three scratch arrays per coordinate whatever the order.
+// stage needs only the previous stage's slope: a particle's stages fit in registers, and the
+// batched form needs three scratch arrays per coordinate whatever the order.
 #include <array>
 #include <string>
 #include <vector>
@@ -18,9 +19,22 @@ enum class TimeScheme { euler, rk2, rk4 };
 /// Formal order of a scheme.
 constexpr int order_of(TimeScheme s) { return s == TimeScheme::euler ? 1 : s == TimeScheme::rk2 ? 2 : 4; }
 
-/// Advances positions and log-volumes. Holds scratch space sized to the largest particle
-/// count seen, so steps do not allocate. Not thread-safe (one per simulation); the field's
-/// evaluation runs the parallel loops, each particle's update is independent.
+/// The Butcher tableau of a scheme (sub-diagonal a_i: stage i at x + dt a_i k_{i-1}, nodes
+/// c_i, weights b_i).
+inline const RkTableau& tableau(TimeScheme s) {
+  static constexpr RkTableau euler{1, {0}, {0}, {1}};
+  static constexpr RkTableau rk2{2, {0, 0.5}, {0, 0.5}, {0, 1}};
+  static constexpr RkTableau rk4{4, {0, 0.5, 0.5, 1}, {0, 0.5, 0.5, 1}, {1.0 / 6, 1.0 / 3, 1.0 / 3, 1.0 / 6}};
+  return s == TimeScheme::euler ? euler : s == TimeScheme::rk2 ? rk2 : rk4;
+}
+
+/// Advances positions and log-volumes. A field that offers `advance` (every PointwiseField:
+/// analytic flows, gridded fields) runs all stages of a particle at once, with no scratch
+/// arrays and one pass over the particles; for the others (a field that wraps another, as
+/// GradientPerturbation does) the stages are batched `evaluate` calls through scratch space
+/// sized to the largest particle count seen, so steps do not allocate. Both give the same
+/// bits. Not thread-safe (one per simulation); the field runs the parallel loops, each
+/// particle's update is independent.
 template <int D>
 class Integrator {
 public:
@@ -31,19 +45,23 @@ public:
   void step(const VelocityField<D>& field, ParticleStore<D>& particles, double t, double dt) {
     const std::size_t n = particles.size();
     if (n == 0) return;
+    const RkTableau& tab = tableau(scheme_);
+    MutablePoints<D> x;
+    for (int a = 0; a < D; ++a) x.axis[a] = particles.position[a].data();
+    x.size = n;
+    if (field.advance(tab, t, dt, x, particles.log_volume.data())) return;
+    step_staged(field, particles, t, dt);
+  }
+
+  /// The same step as batched evaluations of each stage, whatever the field offers (`step`
+  /// uses it for fields without `advance`; public so that both can be compared).
+  void step_staged(const VelocityField<D>& field, ParticleStore<D>& particles, double t, double dt) {
+    const std::size_t n = particles.size();
+    if (n == 0) return;
     resize(n);
-    // Sub-diagonal coefficients a_i (stage i evaluated at x + dt a_i k_{i-1}), nodes c_i, weights b_i.
-    static constexpr double euler_a[] = {0}, euler_c[] = {0}, euler_b[] = {1};
-    static constexpr double rk2_a[] = {0, 0.5}, rk2_c[] = {0, 0.5}, rk2_b[] = {0, 1};
-    static constexpr double rk4_a[] = {0, 0.5, 0.5, 1}, rk4_c[] = {0, 0.5, 0.5, 1},
-                            rk4_b[] = {1.0 / 6, 1.0 / 3, 1.0 / 3, 1.0 / 6};
-    const double *sa, *sc, *sb;
-    int stages;
-    switch (scheme_) {
-      case TimeScheme::euler: sa = euler_a, sc = euler_c, sb = euler_b, stages = 1; break;
-      case TimeScheme::rk2: sa = rk2_a, sc = rk2_c, sb = rk2_b, stages = 2; break;
-      default: sa = rk4_a, sc = rk4_c, sb = rk4_b, stages = 4; break;
-    }
+    const RkTableau& tab = tableau(scheme_);
+    const double *sa = tab.a.data(), *sc = tab.c.data(), *sb = tab.b.data();
+    const int stages = tab.stages;
 
     const auto np = static_cast<std::ptrdiff_t>(n);
     for (int s = 0; s < stages; ++s) {

@@ -124,12 +124,13 @@ inline Stencil<4> cubic_stencil(const Axis& axis, double x, bool periodic) {
   return st;
 }
 
-/// Interpolates C interleaved components (`values[node * C + c]`) with per-axis stencils.
+/// Interpolates C interleaved components (`values[node * C + c]`, double or float; the
+/// arithmetic is in double) with per-axis stencils.
 /// Writes `value[C]` and, when `grad` is not null, `grad[c * D + axis]` = d value_c / d x_axis.
 /// Nested loops over the axes (x innermost, as the nodes are stored) with the products of
 /// the other axes' weights hoisted out, so the compiler unrolls them for a fixed width.
-template <int D, int W, int C>
-void interpolate(const Grid<D>& grid, const double* values, const std::array<Stencil<W>, D>& st,
+template <int D, int W, int C, class T>
+void interpolate(const Grid<D>& grid, const T* values, const std::array<Stencil<W>, D>& st,
                  double* value, double* grad) {
   static_assert(D >= 1 && D <= 3, "interpolate: 1, 2 or 3 dimensions");
   for (int c = 0; c < C; ++c) value[c] = 0;
@@ -147,7 +148,7 @@ void interpolate(const Grid<D>& grid, const double* values, const std::array<Ste
       const double wyz = wy * wz;
       const std::size_t row = (jy + ny * kz) * nx;
       for (int i = 0; i < W; ++i) {
-        const double* f = values + (row + st[0].node[i]) * C;
+        const T* f = values + (row + st[0].node[i]) * C;
         const double w = st[0].w[i] * wyz;
         for (int c = 0; c < C; ++c) value[c] += w * f[c];
         if (grad) {
@@ -163,6 +164,42 @@ void interpolate(const Grid<D>& grid, const double* values, const std::array<Ste
       }
     }
   }
+}
+
+/// With linear stencils: the D interleaved components (`values[node * D + c]`) and the
+/// diagonal of their Jacobian, `diag[a]` = d value_a / d x_a, which is all a divergence
+/// needs. Each entry is computed with the arithmetic of interpolate<D, 2, D>, in the same
+/// order, so it has the same bits; the off-diagonal entries are skipped (half of the
+/// products), the two nodes of an x stencil are taken as adjacent, as linear_stencil makes
+/// them, and the sums stay in registers (the outputs could alias the values for all the
+/// compiler knows).
+template <int D, class T>
+inline void linear_value_and_diagonal(const Grid<D>& grid, const T* values, const std::array<Stencil<2>, D>& st,
+                                      double* value, double* diag) {
+  static_assert(D >= 1 && D <= 3, "linear_value_and_diagonal: 1, 2 or 3 dimensions");
+  std::array<double, D> v{}, g{};
+  const std::size_t nx = grid.shape(0);
+  const std::size_t ny = D > 1 ? grid.shape(1) : 1;
+  constexpr int WY = D > 1 ? 2 : 1, WZ = D > 2 ? 2 : 1;
+  for (int k = 0; k < WZ; ++k) {
+    const double wz = D > 2 ? st[D > 2 ? 2 : 0].w[k] : 1.0, dwz = D > 2 ? st[D > 2 ? 2 : 0].dw[k] : 0.0;
+    const std::size_t kz = D > 2 ? st[D > 2 ? 2 : 0].node[k] : 0;
+    for (int j = 0; j < WY; ++j) {
+      const double wy = D > 1 ? st[D > 1 ? 1 : 0].w[j] : 1.0, dwy = D > 1 ? st[D > 1 ? 1 : 0].dw[j] : 0.0;
+      const std::size_t jy = D > 1 ? st[D > 1 ? 1 : 0].node[j] : 0;
+      const double wyz = wy * wz;
+      const T* row = values + ((jy + ny * kz) * nx + st[0].node[0]) * D;
+      for (int i = 0; i < 2; ++i) {
+        const T* f = row + i * D;
+        const double w = st[0].w[i] * wyz;
+        for (int c = 0; c < D; ++c) v[c] += w * f[c];
+        g[0] += (st[0].dw[i] * wyz) * f[0];
+        if constexpr (D > 1) g[1] += (st[0].w[i] * dwy * wz) * f[1];
+        if constexpr (D > 2) g[2] += (st[0].w[i] * wy * dwz) * f[2];
+      }
+    }
+  }
+  for (int c = 0; c < D; ++c) value[c] = v[c], diag[c] = g[c];
 }
 
 }  // namespace partrans

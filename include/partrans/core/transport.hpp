@@ -3,6 +3,7 @@
 // relaxation, remeshing, inflow, and the mass ledger. The driver owns the particles and the scratch
 // space; the field is borrowed and must outlive it.
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdint>
 #include <memory>
@@ -14,6 +15,7 @@
 #include "partrans/core/inflow.hpp"
 #include "partrans/core/integrator.hpp"
 #include "partrans/core/mass_ledger.hpp"
+#include "partrans/core/particle_sort.hpp"
 #include "partrans/core/reconstruction.hpp"
 #include "partrans/core/relaxation.hpp"
 #include "partrans/core/remesh.hpp"
@@ -38,6 +40,13 @@ struct TransportOptions {
   double diffusivity = 0;
   std::uint64_t diffusion_seed = 1;
   double pse_epsilon = 0;
+  /// Reorder the particles by cell (particle_sort.hpp) before the advection of steps
+  /// 1, 1 + sort_every, 1 + 2 sort_every, ...; 0: never. Only the order in the store changes
+  /// (ids travel with the particles): sums over particles change by round-off.
+  std::size_t sort_every = 0;
+  /// Side of the sorting bins over field.domain(), > 0 when sort_every > 0; the field's grid
+  /// spacing is the natural choice (particles of one bin share their interpolation nodes).
+  double sort_spacing = 0;
 };
 
 /// What one step did, for the step diagnostics.
@@ -72,18 +81,27 @@ public:
         PARTRANS_REQUIRE(!field.periodic()[a] || field.domain().extent(a) >= 2 * PseKernel::support * options.pse_epsilon,
                          ConfigError, "transport: a periodic axis is shorter than twice the PSE kernel support");
     }
+    if (options.sort_every > 0) {
+      PARTRANS_REQUIRE(options.sort_spacing > 0 && std::isfinite(options.sort_spacing), ConfigError,
+                       "transport: sort_every > 0 needs a positive sort_spacing");
+      sorter_.emplace(field.domain(), options.sort_spacing);
+    }
     ledger_.initial = compensated_total(particles_.weight);
     ledger_.in_domain = ledger_.initial;
   }
 
-  /// Advances every particle from t to t + dt, in this order: trajectories and volumes,
+  /// Advances every particle from t to t + dt, in this order: (every sort_every-th step,
+  /// from the first) sorting by cell, trajectories and volumes,
   /// boundaries, diffusion (random walk: positions, reflected at walls and wrapped on periodic
   /// axes; PSE: weights and c_p, by one explicit Euler step), relaxation, then (every
   /// remesh_every-th step) remeshing, then inflow. Diffusion books nothing in the ledger: the
   /// random walk keeps every particle and its weight, PSE conserves the total to round-off.
+  /// Without remeshing and PSE a step allocates nothing once the particle count stops
+  /// growing: every scratch array is kept here or in the integrator and sorter.
   StepReport step(double t, double dt) {
     StepReport report;
     ++steps_;
+    if (sorter_ && (steps_ - 1) % options_.sort_every == 0) sorter_->sort(particles_);
     integrator_.step(field_, particles_, t, dt);
     report.removed = apply_boundaries(particles_, field_.domain(), field_.periodic(), ledger_, keep_);
     if (options_.diffusion != DiffusionMethod::none)
@@ -102,9 +120,23 @@ public:
     }
     ledger_.in_domain = compensated_total(particles_.weight);
     if (!particles_.empty()) {
+      // ln V_p - ln v_p. The nominal volumes take a few distinct values (one per seeding
+      // lattice or inflow patch, mixed by sorting), so their logs are kept in a small cache
+      // instead of taking one per particle; the same values as std::log each time.
       double lo = INFINITY, hi = -INFINITY;
+      std::array<double, 4> volume, log_volume;
+      volume.fill(NAN), log_volume.fill(NAN);
+      std::size_t replace = 0;
       for (std::size_t p = 0; p < particles_.size(); ++p) {
-        const double r = particles_.log_volume[p] - std::log(particles_.nominal_volume[p]);
+        const double v = particles_.nominal_volume[p];
+        std::size_t k = 0;
+        while (k < volume.size() && !(volume[k] == v)) ++k;
+        if (k == volume.size()) {
+          k = replace;
+          replace = (replace + 1) % volume.size();
+          volume[k] = v, log_volume[k] = std::log(v);
+        }
+        const double r = particles_.log_volume[p] - log_volume[k];
         lo = std::min(lo, r);
         hi = std::max(hi, r);
       }
@@ -121,6 +153,8 @@ public:
   const TransportOptions& options() const { return options_; }
   /// The remeshing lattice; empty when remesh_every is 0.
   const std::optional<Lattice<D>>& remesh_lattice() const { return lattice_; }
+  /// The particle sorter; empty when sort_every is 0.
+  const std::optional<ParticleSorter<D>>& sorter() const { return sorter_; }
   /// Number of calls of `step` so far.
   std::size_t steps() const { return steps_; }
 
@@ -133,6 +167,7 @@ private:
   MassLedger ledger_;
   std::vector<char> keep_;
   std::optional<Lattice<D>> lattice_;
+  std::optional<ParticleSorter<D>> sorter_;
   std::size_t steps_ = 0;
 };
 
