@@ -53,6 +53,7 @@ void read_field(const TableReader& t, CaseConfig& c, const fs::path& base) {
   f.type = t.choice("type", {"analytic", "file", "vtk"}, "analytic");
   if (f.type == "vtk") f.type = "file";
   f.interpolation = t.choice("interpolation", {"linear", "cubic"}, "linear");
+  f.precision = t.choice("precision", {"float64", "float32"}, "float64");
   f.periodic = t.strings("periodic");
   f.gradient_amplitude = t.number("gradient_amplitude", 0.0);
   f.gradient_mode = static_cast<int>(t.count("gradient_mode", 1));
@@ -264,7 +265,7 @@ CaseConfig read_case_file(const std::string& path, const std::vector<std::string
   if (!field_table) throw ConfigError(path + ": missing table [field]");
   read_field(TableReader(*field_table, path, "field",
                          {"type", "flow", "lower", "upper", "period", "omega", "center", "velocity", "alpha", "abc",
-                          "sample_shape", "sample_snapshots", "file", "files", "times", "array", "interpolation",
+                          "sample_shape", "sample_snapshots", "file", "files", "times", "array", "interpolation", "precision",
                           "periodic", "invalid", "format", "resample_shape", "pixel_size", "frame_interval",
                           "gradient_amplitude", "gradient_mode", "noise", "noise_seed", "noise_window",
                           "project"}),
@@ -321,11 +322,12 @@ CaseConfig read_case_file(const std::string& path, const std::vector<std::string
   const toml::table* time_table = top.subtable("time");
   if (!time_table) throw ConfigError(path + ": missing table [time] (with 'dt' and 'end')");
   {
-    const TableReader t(*time_table, path, "time", {"scheme", "start", "end", "dt"});
+    const TableReader t(*time_table, path, "time", {"scheme", "start", "end", "dt", "sort_every"});
     c.time.scheme = t.choice("scheme", {"euler", "rk2", "rk4"}, "rk4");
     c.time.start = t.number("start", 0.0);
     c.time.end = t.number("end");
     c.time.dt = t.positive("dt");
+    c.time.sort_every = t.count("sort_every", 0);
     if (!(c.time.end > c.time.start)) throw t.error("end", fmt::format("expected end > start ({})", c.time.start));
   }
 

@@ -245,6 +245,16 @@ FieldStack<D> make_field(const CaseConfig& c) {
       throw ConfigError(fmt::format("{}: field.project: {}", c.file, e.what()));
     }
   }
+  if (f.precision == "float32") {
+    // Last, so that noise and projection work on the double values; the stored values are
+    // rounded once, the interpolation itself stays in double.
+    const auto* g = stack.gridded();
+    if (!g)
+      throw ConfigError(fmt::format("{}: field.precision = \"float32\" is for gridded fields (a file, or an analytic "
+                                    "flow with sample_shape)", c.file));
+    stack.layers.push_back(std::make_unique<GridVelocityField<D, float>>(g->grid(), g->snapshots(), g->order(),
+                                                                         g->periodic(), g->origin(), g->validity()));
+  }
   return stack;
 }
 
@@ -365,6 +375,11 @@ RunSummary run(const CaseConfig& c, const RunOptions& options) {
   topt.method = rc.method == "rsf" ? Method::rsf : rc.method == "relax" ? Method::relax
                 : rc.method == "rsf+relax" ? Method::rsf_relax : Method::plain;
   topt.relax_factor = rc.relax_factor;
+  if (c.time.sort_every) {
+    // Bins of the particle spacing: a few particles per bin, neighbours in memory.
+    topt.sort_every = c.time.sort_every;
+    topt.sort_spacing = spacing;
+  }
   if (c.remesh.every) {
     topt.remesh_every = c.remesh.every;
     topt.remesh_spacing = c.remesh.spacing;

@@ -333,3 +333,37 @@ TEST(RunCase, SteadyReferenceNeedsAPatch) {
                                            "[output]\nsteady_reference = true\n"),
               HasSubstr("output.steady_reference"));
 }
+
+TEST(RunCase, Float32StorageAndSortingKeepTheAnswer) {
+  // The 3D channel on a sampled grid: float32 node values (rounded once) and particles sorted
+  // by cell every 3 steps give the same tracer as the double, unsorted run, to round-off.
+  const std::string base = replace(replace(channel_case(3), "velocity = [1.0, 0, 0]",
+                                           "velocity = [1.0, 0, 0]\nsample_shape = [21, 11, 11]"),
+                                   "end = 3.0", "end = 1.0");
+  auto field_of = [&](const std::string& text) {
+    TempDir dir;
+    const auto s = run_text(dir, text);
+    const auto f = io::read_vtk_grid<3>((dir.path() / "out" / fmt::format("field_{:06d}.vti", s.steps)).string(),
+                                        "concentration", 1);
+    return std::make_pair(s, f.values);
+  };
+  const auto [s64, c64] = field_of(base);
+  const auto [s32, c32] = field_of(replace(base, "sample_shape", "precision = \"float32\"\nsample_shape"));
+  const auto [sorted, c_sorted] = field_of(replace(base, "end = 1.0", "end = 1.0\nsort_every = 3"));
+  EXPECT_EQ(s32.particles, s64.particles);
+  EXPECT_NEAR(s32.injected, s64.injected, 1e-6 * s64.injected);
+  EXPECT_EQ(sorted.particles, s64.particles);
+  EXPECT_NEAR(sorted.injected, s64.injected, 1e-12 * s64.injected);
+  ASSERT_EQ(c32.size(), c64.size());
+  for (std::size_t i = 0; i < c64.size(); ++i) {
+    EXPECT_NEAR(c32[i], c64[i], 1e-5) << i;
+    EXPECT_NEAR(c_sorted[i], c64[i], 1e-12) << i;
+  }
+}
+
+TEST(RunCase, Float32NeedsAGriddedField) {
+  TempDir dir;
+  EXPECT_THAT(failure_of<ConfigError>(dir, replace(channel_case(2), "velocity = [1.0, 0]",
+                                                   "velocity = [1.0, 0]\nprecision = \"float32\"")),
+              HasSubstr("field.precision = \"float32\" is for gridded fields"));
+}

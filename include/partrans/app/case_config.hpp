@@ -34,6 +34,7 @@ struct FieldConfig {
   std::string invalid = "error";  ///< nodes without data: error | remove | fill
   // both
   std::string interpolation = "linear";  ///< linear | cubic (gridded fields)
+  std::string precision = "float64";     ///< float64 | float32: storage of a gridded field's values
   std::vector<std::string> periodic;     ///< axis names
   // divergence errors added on purpose, and the projection (applied in this order)
   double gradient_amplitude = 0;  ///< a of u + a g(t) grad(phi)
@@ -87,6 +88,7 @@ struct InflowConfig {
 struct TimeConfig {
   std::string scheme = "rk4";
   double start = 0, end = 0, dt = 0;
+  std::size_t sort_every = 0;  ///< steps between sorts of the particles by cell (0: never)
 };
 
 struct ReconstructionConfig {
