@@ -489,22 +489,24 @@ def render_tables(results):
     rows = []
     for f in sorted(find("advection.particle_steps_per_s"),
                     key=lambda f: (f["parameters"]["family"], f["parameters"]["particles"],
-                                   f["parameters"].get("grid", 0), f["parameters"]["threads"])):
+                                   f["parameters"].get("grid", 0), f["parameters"].get("precision", 64),
+                                   f["parameters"]["threads"])):
         p = f["parameters"]
         key = {"benchmark": p["benchmark"]}
         ratio = one("advection.partrans_over_scipy", **key)
         share = one("advection.stream_fraction", **key)
-        rows.append([p["family"], sci(p["particles"], 2), f"{p['grid']}³" if "grid" in p else "–", p["threads"],
+        rows.append([p["family"], sci(p["particles"], 2), f"{p['grid']}³" if "grid" in p else "–",
+                     f"float{p['precision']}" if "precision" in p else "–", p["threads"],
                      seconds(one("advection.s_per_step", **key)), sci(f["value"]),
                      f"{ratio:.1f}×" if ratio else "–", f"{100 * share:.2g} %" if share else "–"])
     for f in find("advection.scipy.particle_steps_per_s"):
         p = f["parameters"]
         rows.append(["SciPy RegularGridInterpolator (velocity only)", sci(p["particles"], 2), f"{p['grid']}³",
-                     p["threads"], seconds(one("advection.scipy.s_per_step", grid=p["grid"], per_axis=p["per_axis"])),
+                     "float64", p["threads"], seconds(one("advection.scipy.s_per_step", grid=p["grid"], per_axis=p["per_axis"])),
                      sci(f["value"]), "1×", "–"])
     check = find("advection.scipy.check_max_abs_diff")
     tables["advection"] = table(
-        ["benchmark", "particles", "grid", "threads", "time per step", "particle-steps per second",
+        ["benchmark", "particles", "grid", "field values", "threads", "time per step", "particle-steps per second",
          "speed over SciPy", "share of STREAM (64 B per particle-step)"], rows)
     if check:
         c = check[0]
