@@ -23,6 +23,7 @@ import json
 import os
 import platform
 import re
+import time
 import shutil
 import statistics
 import subprocess
@@ -355,6 +356,49 @@ def memory_figures(exe, quick, m):
     ]
 
 
+JET_CASE = ROOT / "examples" / "04_jet_in_crossflow" / "jet.toml"
+
+
+def whole_run_figures(bindir, build, quick, m, tmp):
+    """The jet-in-crossflow demo case (plain) run to its steady criterion, 1 and 2 threads, and
+    OpenFOAM's scalarTransportFoam on the same tracer when OpenFOAM and its case are there
+    (examples/04_jet_in_crossflow/openfoam/run_openfoam.sh leaves them in the build folder)."""
+    figures = []
+    settings = ["--set", "reconstruction.method=plain"]
+    if quick:
+        settings += ["--set", "time.end=4", "--set", "average.start=2"]
+    for threads in (1, 2):
+        out = tmp / f"jet_{threads}"
+        start = time.monotonic()
+        done = subprocess.run([str(bindir / "partrans"), "run", str(JET_CASE), "--output", str(out), "--threads",
+                               str(threads), *settings], capture_output=True, text=True)
+        wall = time.monotonic() - start
+        if done.returncode != 0:
+            raise RuntimeError(f"partrans run {JET_CASE} failed: {done.stderr.strip()}")
+        steady = re.search(r"steady at t = ([0-9.eE+-]+)", done.stdout)
+        head = re.search(r"(\d+) steps of ([0-9.eE+-]+), (\d+) particles at the end", done.stdout)
+        figures.append(figure("whole_run.jet_seconds", wall, "s", m, case="examples/04_jet_in_crossflow/jet.toml",
+                              method="plain", threads=threads, steady_time=float(steady.group(1)) if steady else None,
+                              steps=int(head.group(1)), dt=float(head.group(2)), particles=int(head.group(3))))
+    case = build / "examples" / "04_jet_in_crossflow" / "openfoam" / "tracer_D0.01"
+    if shutil.which("scalarTransportFoam") and (case / "0" / "phi").exists() and not quick:
+        work = tmp / "openfoam_tracer"
+        shutil.copytree(case / "0", work / "0")
+        shutil.copytree(case / "constant", work / "constant")
+        shutil.copytree(case / "system", work / "system")
+        env = dict(os.environ, WM_PROJECT_DIR=os.environ.get("WM_PROJECT_DIR", "/usr/share/openfoam"))
+        start = time.monotonic()
+        done = subprocess.run(["scalarTransportFoam"], cwd=work, capture_output=True, text=True, env=env)
+        wall = time.monotonic() - start
+        cells = re.search(r"^\s*cells:\s*(\d+)", subprocess.run(["checkMesh"], cwd=work, capture_output=True, text=True,
+                                                              env=env).stdout, re.M)
+        if done.returncode == 0:
+            figures.append(figure("whole_run.openfoam_scalar_transport_seconds", wall, "s", m,
+                                  solver="scalarTransportFoam (steady, frozen flux)", diffusivity=0.01, threads=1,
+                                  cells=int(cells.group(1)) if cells else None))
+    return figures
+
+
 def peer_env(threads):
     env = dict(os.environ, OMP_NUM_THREADS=str(threads), OPENBLAS_NUM_THREADS=str(threads))
     return env
@@ -560,6 +604,20 @@ def render_tables(results):
                             f"(peak after each phase: {phases}).")
     else:
         tables["memory"] = "_Not measured._"
+
+    rows = []
+    for f in sorted(find("whole_run.jet_seconds"), key=lambda f: f["parameters"]["threads"]):
+        p = f["parameters"]
+        rows.append([f"partrans, {p['method']}", p["threads"], f"{p['particles']:,}".replace(",", " "),
+                     f"{p['steps']} × {p['dt']:g}", f"{p['steady_time']:g}" if p["steady_time"] else "not steady",
+                     f"{f['value']:.1f} s"])
+    for f in find("whole_run.openfoam_scalar_transport_seconds"):
+        p = f["parameters"]
+        cells = f"{p['cells']:,} cells".replace(",", " ") if p.get("cells") else "–"
+        rows.append([f"OpenFOAM {p['solver']}", p["threads"], cells, "–",
+                     "–", f"{f['value']:.1f} s"])
+    tables["whole_run"] = table(["run", "threads", "particles at the end", "steps", "steady at t", "wall time"],
+                                rows) if rows else "_Not measured._"
     return tables
 
 
@@ -637,6 +695,8 @@ def main():
             figs, ok = pysph_figures(exes["partrans_bench_check"], args.quick, m, Path(tmp))
             results += figs
             checks_ok &= ok
+        if selected("whole_run"):
+            results += whole_run_figures(bindir, build, args.quick, m, Path(tmp))
     results += derived_figures(results, m)
     m["load_average_at_end"] = [round(x, 2) for x in os.getloadavg()]
     for f in results:
