@@ -88,18 +88,17 @@ def block_mesh(n_jet):
     return body, cells
 
 
-def write_flow_case(case, n_jet, iterations):
-    body, cells = block_mesh(n_jet)
-    foam_file(case / "system/blockMeshDict", "dictionary", "blockMeshDict", body)
+def write_control_dict(case, application, start_from, end):
+    """Steady runs: iterations as unit time steps, only the last one written (binary)."""
     foam_file(case / "system/controlDict", "dictionary", "controlDict", f"""
-application     simpleFoam;
-startFrom       latestTime;
+application     {application};
+startFrom       {start_from};
 startTime       0;
 stopAt          endTime;
-endTime         {iterations};
+endTime         {end};
 deltaT          1;
 writeControl    timeStep;
-writeInterval   {iterations};
+writeInterval   {end};
 purgeWrite      1;
 writeFormat     binary;
 writePrecision  8;
@@ -108,6 +107,13 @@ timeFormat      general;
 timePrecision   6;
 runTimeModifiable false;
 """)
+
+
+def write_flow_case(case, n_jet, iterations):
+    body, cells = block_mesh(n_jet)
+    foam_file(case / "system/blockMeshDict", "dictionary", "blockMeshDict", body)
+    write_control_dict(case, "simpleFoam", "latestTime", iterations)
+
     foam_file(case / "system/fvSchemes", "dictionary", "fvSchemes", """
 ddtSchemes      { default steadyState; }
 gradSchemes     { default Gauss linear; }
@@ -170,23 +176,8 @@ boundaryField
 
 def write_tracer_controls(case, diffusivity):
     """Steady scalarTransportFoam on the frozen flux of the flow case (its U and phi)."""
-    foam_file(case / "system/controlDict", "dictionary", "controlDict", """
-application     scalarTransportFoam;
-startFrom       startTime;
-startTime       0;
-stopAt          endTime;
-endTime         3;
-deltaT          1;
-writeControl    timeStep;
-writeInterval   3;
-purgeWrite      1;
-writeFormat     binary;
-writePrecision  8;
-writeCompression off;
-timeFormat      general;
-timePrecision   6;
-runTimeModifiable false;
-""")
+    write_control_dict(case, "scalarTransportFoam", "startTime", 3)
+
     foam_file(case / "system/fvSchemes", "dictionary", "fvSchemes", """
 ddtSchemes      { default steadyState; }
 gradSchemes     { default Gauss linear; }
