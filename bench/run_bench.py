@@ -1,7 +1,7 @@
 """Runs partrans's benchmarks and their peers, writes build/bench/results.json, and regenerates
 the tables of docs/performance.md from it.
 
-    /usr/bin/python3 bench/run_bench.py            # what `make bench` runs (about 15-20 min on 2 cores)
+    /usr/bin/python3 bench/run_bench.py            # what `make bench` runs (about 12 min on 2 cores)
     /usr/bin/python3 bench/run_bench.py --quick    # small sizes, checks the pipeline; docs untouched
     /usr/bin/python3 bench/run_bench.py --no-docs
     /usr/bin/python3 bench/run_bench.py --filter 'Reconstruct|pysph'

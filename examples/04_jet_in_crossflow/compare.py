@@ -16,6 +16,7 @@ and prints the table of plane errors.
 """
 import argparse
 import csv
+import sys
 from pathlib import Path
 
 import matplotlib
@@ -24,34 +25,22 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
 from scipy.interpolate import RegularGridInterpolator
-from vtkmodules.util.numpy_support import vtk_to_numpy
-from vtkmodules.vtkIOXML import vtkXMLImageDataReader
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "scripts"))
+from partrans_fields import read_image_3d  # noqa: E402  (the project's reader of partrans outputs)
 
 PLANES_X = [2.0, 4.0, 6.0, 8.0, 10.0]
 
 
 class Image:
-    """A 3D .vti: axes x, y, z and arrays indexed [i, j, k]."""
+    """A 3D .vti: its axes x, y, z and the arrays asked for, indexed [i, j, k]."""
 
-    def __init__(self, path: Path):
-        reader = vtkXMLImageDataReader()
-        reader.SetFileName(str(path))
-        reader.Update()
-        im = reader.GetOutput()
-        if im.GetNumberOfPoints() == 0:
-            raise SystemExit(f"{path}: not a readable VTK ImageData file")
+    def __init__(self, path: Path, *arrays: str):
         self.path = path
-        self.dims = im.GetDimensions()
-        o, s = im.GetOrigin(), im.GetSpacing()
-        self.axes = [o[a] + s[a] * np.arange(self.dims[a]) for a in range(3)]
-        self.point_data = im.GetPointData()
+        self.axes, self.data = read_image_3d(path, *arrays)
 
     def array(self, name):
-        a = self.point_data.GetArray(name)
-        if a is None:
-            return None
-        nx, ny, nz = self.dims
-        return vtk_to_numpy(a).reshape(nz, ny, nx).transpose(2, 1, 0).astype(np.float64)
+        return self.data.get(name)
 
 
 def run_field(run: Path, reference: bool):
@@ -59,12 +48,12 @@ def run_field(run: Path, reference: bool):
         path = run / "reference.vti"
         if not path.exists():
             raise SystemExit(f"{run}: no reference.vti (run with output.steady_reference = true)")
-        image = Image(path)
+        image = Image(path, "reference_concentration")
         return image, image.array("reference_concentration"), "reference_concentration"
     fields = sorted(run.glob("field_*.vti"))
     if not fields:
         raise SystemExit(f"{run}: no field_*.vti")
-    image = Image(fields[-1])
+    image = Image(fields[-1], "mean_concentration", "concentration")
     for name in ("mean_concentration", "concentration"):
         c = image.array(name)
         if c is not None:
@@ -115,7 +104,7 @@ def main():
                     help="name of the field compared with (e.g. 'backward characteristics' for a reference.vti)")
     a = ap.parse_args()
 
-    of = Image(a.openfoam)
+    of = Image(a.openfoam, a.tracer)
     c_of_full = of.array(a.tracer)
     if c_of_full is None:
         raise SystemExit(f"{a.openfoam}: no array {a.tracer}")
