@@ -7,6 +7,7 @@ option(PARTRANS_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(PARTRANS_BUILD_BENCH "Build the Google Benchmark programs" ON)
 option(PARTRANS_WARNINGS_AS_ERRORS "Treat compiler warnings as errors" OFF)
 option(PARTRANS_SANITIZE "Build with address and undefined-behaviour sanitizers" OFF)
+option(PARTRANS_NATIVE "Optimise for the processor of the build machine (-march=native)" ON)
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -17,6 +18,19 @@ if(NOT CMAKE_BUILD_TYPE)
 endif()
 
 list(APPEND CMAKE_MODULE_PATH ${PROJECT_SOURCE_DIR}/cmake)
+# The kernel loops run 2 to 3 times faster with the build machine's full vector width (AVX2,
+# AVX-512) than with the x86-64 baseline (SSE2). Values do not change: -ffp-contract=off keeps
+# a * b + c two roundings (g++ would otherwise fuse it where FMA exists, so that the same
+# formula gives other bits in another loop), and nothing is reassociated. Turn it off for a
+# binary that must run on other processors.
+add_compile_options($<$<COMPILE_LANGUAGE:CXX>:-ffp-contract=off>)
+if(PARTRANS_NATIVE)
+  include(CheckCXXCompilerFlag)
+  check_cxx_compiler_flag(-march=native PARTRANS_HAS_MARCH_NATIVE)
+  if(PARTRANS_HAS_MARCH_NATIVE)
+    add_compile_options($<$<COMPILE_LANGUAGE:CXX>:-march=native>)
+  endif()
+endif()
 include(PartransWarnings)
 
 find_package(OpenMP REQUIRED COMPONENTS CXX)
@@ -34,6 +48,10 @@ target_include_directories(partrans_core INTERFACE
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)
 target_compile_features(partrans_core INTERFACE cxx_std_20)
 target_link_libraries(partrans_core INTERFACE fmt::fmt OpenMP::OpenMP_CXX)
+# Neither errno nor floating-point exception flags are read anywhere: without them, sqrt is an
+# instruction and a selection between computed values is a blend, which lets the compiler
+# vectorise the kernel loops. Neither option changes a computed value.
+target_compile_options(partrans_core INTERFACE $<$<COMPILE_LANGUAGE:CXX>:-fno-math-errno -fno-trapping-math>)
 
 add_subdirectory(src/core)
 add_subdirectory(src/io)

@@ -6,11 +6,11 @@
 //
 // Counters:
 //   kernel_evals_per_s   particle-node pairs within the kernel's support (|x_i - x_p| < 2 eps)
-//                        per second. The pairs are counted exactly, in an untimed pass over
-//                        the same cell-list loop the reconstruction runs (same cells, same
-//                        radius): the reconstruction evaluates the kernel for every candidate
-//                        the cell list offers (`candidates`), of which these are the nonzero
-//                        ones, i.e. the useful work.
+//                        per second, i.e. the useful work. The pairs are counted exactly, in an
+//                        untimed pass over the node boxes the scatter visits (grid_scatter.hpp:
+//                        per particle, the rows of its box that meet the support sphere, each
+//                        row computed whole): `candidates` are the kernel evaluations the
+//                        reconstruction computes, `kernel_evals` the nonzero ones.
 //   s_per_reconstruction seconds per reconstruction (the real time per iteration).
 #include <benchmark/benchmark.h>
 
@@ -21,6 +21,7 @@
 #include <numbers>
 #include <utility>
 
+#include "partrans/core/grid_scatter.hpp"
 #include "partrans/core/reconstruction.hpp"
 #include "partrans/core/seeding.hpp"
 
@@ -49,26 +50,36 @@ struct PairCount {
   double candidates = 0, within = 0;
 };
 
-/// Candidates and pairs within the support, over the cell list `reconstruct` builds. Both
-/// kernels measured have support 2 eps, so the count depends only on the sizes.
+/// Candidates and pairs within the support, over the node boxes `scatter_to_grid` visits
+/// (same widened reach, same rows). Both kernels measured have support 2 eps, so the count
+/// depends only on the sizes.
 PairCount count_pairs(const ParticleStore<3>& particles, const Grid<3>& grid, double eps) {
   static std::map<std::pair<std::size_t, std::size_t>, PairCount> cache;
   const auto key = std::make_pair(particles.size(), grid.node_count());
   if (const auto it = cache.find(key); it != cache.end()) return it->second;
   constexpr double support = M4Kernel::support;
   static_assert(WendlandC2Kernel::support == support);
-  const CellList<3> cells(particles.positions(), support * eps);
-  const auto n = static_cast<std::ptrdiff_t>(grid.node_count());
+  const double reach = support * eps * (1 + 1e-12);
+  const auto n = static_cast<std::ptrdiff_t>(particles.size());
   double candidates = 0, within = 0;
-#pragma omp parallel for schedule(dynamic, 256) reduction(+ : candidates, within)
-  for (std::ptrdiff_t i = 0; i < n; ++i) {
-    const Vec<3> x = grid.node(static_cast<std::size_t>(i));
-    cells.for_each_near(x, support * eps, [&](std::size_t p) {
-      Vec<3> dx;
-      for (int k = 0; k < 3; ++k) dx[k] = x[k] - particles.position[k][p];
-      candidates += 1;
-      if (norm(dx) / eps < support) within += 1;  // the kernels' own test for a nonzero value
-    });
+#pragma omp parallel for schedule(dynamic, 4096) reduction(+ : candidates, within)
+  for (std::ptrdiff_t p = 0; p < n; ++p) {
+    std::array<std::pair<std::ptrdiff_t, std::ptrdiff_t>, 3> box;
+    for (int a = 0; a < 3; ++a) {
+      const double x = particles.position[a][p];
+      box[a] = detail::nodes_between(grid.axis(a), x - reach, x + reach);
+    }
+    for (std::ptrdiff_t k = box[2].first; k <= box[2].second; ++k)
+      for (std::ptrdiff_t j = box[1].first; j <= box[1].second; ++j) {
+        const double d1 = grid.axis(1).node(std::size_t(j)) - particles.position[1][p];
+        const double d2 = grid.axis(2).node(std::size_t(k)) - particles.position[2][p];
+        if (d1 * d1 + d2 * d2 > reach * reach) continue;
+        for (std::ptrdiff_t i = box[0].first; i <= box[0].second; ++i) {
+          const Vec<3> dx{grid.axis(0).node(std::size_t(i)) - particles.position[0][p], d1, d2};
+          candidates += 1;
+          if (norm(dx) / eps < support) within += 1;  // the kernels' own test for a nonzero value
+        }
+      }
   }
   return cache[key] = PairCount{candidates, within};
 }

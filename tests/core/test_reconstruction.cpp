@@ -246,9 +246,14 @@ TEST(Reconstruction, GridAndPointTargetsAgree) {
   std::vector<Vec<2>> pts;
   for (std::size_t i = 0; i < g.node_count(); ++i) pts.push_back(g.node(i));
   const auto o = options<2>(Method::rsf, KernelType::gaussian, 0.06);
+  // Grid targets are scattered to, point targets gathered at: the same terms, added in
+  // another order, so equal to round-off.
   const auto a = reconstruct<2>(ps, GridTargets<2>{g}, o), b = reconstruct<2>(ps, PointTargets<2>{pts}, o);
-  EXPECT_EQ(a.concentration, b.concentration);
-  EXPECT_EQ(a.density, b.density);
+  ASSERT_EQ(a.concentration.size(), b.concentration.size());
+  for (std::size_t i = 0; i < a.concentration.size(); ++i) {
+    EXPECT_NEAR(a.concentration[i], b.concentration[i], 1e-14 * std::abs(b.concentration[i])) << "node " << i;
+    EXPECT_NEAR(a.density[i], b.density[i], 1e-14 * std::abs(b.density[i])) << "node " << i;
+  }
 }
 
 TEST(Reconstruction, RejectsNonPositiveEpsilon) {

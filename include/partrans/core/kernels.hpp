@@ -3,6 +3,7 @@
 // over R^D is 1 in the dimension used (docs/method.md §3). Kernels are stateless types:
 //   Kernel::support             half-width of the support in units of eps
 //   Kernel::value<D>(dx, eps)   zeta_eps at displacement dx
+//   Kernel::radial              true when value = scale<D>(eps) * profile(|dx| / eps)
 // Radial kernels use q = |dx| / eps; M4' is a tensor product of its 1D profile.
 #include <cmath>
 #include <numbers>
@@ -24,12 +25,14 @@ constexpr double power(double x) {
 
 /// Cubic B-spline (Monaghan's M4), support q < 2.
 struct M4Kernel {
+  static constexpr bool radial = true;
   static constexpr double support = 2.0;
   static constexpr const char* name = "m4";
   static double profile(double q) {
-    if (q < 1) return 1 - 1.5 * q * q + 0.75 * q * q * q;
-    if (q < 2) return 0.25 * (2 - q) * (2 - q) * (2 - q);
-    return 0;
+    // Both pieces evaluated, then selected: a form the compiler vectorises (same values).
+    const double inner = 1 - 1.5 * q * q + 0.75 * q * q * q;
+    const double outer = 0.25 * (2 - q) * (2 - q) * (2 - q);
+    return q < 1 ? inner : q < 2 ? outer : 0.0;
   }
   template <int D>
   static constexpr double normalisation() {
@@ -37,19 +40,24 @@ struct M4Kernel {
     return D == 1 ? 2.0 / 3.0 : D == 2 ? 10.0 / (7.0 * pi) : 1.0 / pi;
   }
   template <int D>
+  static double scale(double eps) {
+    return normalisation<D>() / detail::power<D>(eps);
+  }
+  template <int D>
   static double value(const Vec<D>& dx, double eps) {
-    return normalisation<D>() / detail::power<D>(eps) * profile(norm(dx) / eps);
+    return scale<D>(eps) * profile(norm(dx) / eps);
   }
 };
 
 /// Wendland C2: (1 - q/2)^4 (2q + 1), support q < 2.
 struct WendlandC2Kernel {
+  static constexpr bool radial = true;
   static constexpr double support = 2.0;
   static constexpr const char* name = "wendland_c2";
   static double profile(double q) {
-    if (q >= 2) return 0;
     const double t = 1 - 0.5 * q, t2 = t * t;
-    return t2 * t2 * (2 * q + 1);
+    const double inside = t2 * t2 * (2 * q + 1);
+    return q < 2 ? inside : 0.0;  // evaluated, then selected: vectorises
   }
   template <int D>
   static constexpr double normalisation() {
@@ -57,19 +65,24 @@ struct WendlandC2Kernel {
     return D == 1 ? 3.0 / 4.0 : D == 2 ? 7.0 / (4.0 * pi) : 21.0 / (16.0 * pi);
   }
   template <int D>
+  static double scale(double eps) {
+    return normalisation<D>() / detail::power<D>(eps);
+  }
+  template <int D>
   static double value(const Vec<D>& dx, double eps) {
-    return normalisation<D>() / detail::power<D>(eps) * profile(norm(dx) / eps);
+    return scale<D>(eps) * profile(norm(dx) / eps);
   }
 };
 
 /// Wendland C4: (1 - q/2)^6 (35 q^2 / 12 + 3 q + 1), support q < 2.
 struct WendlandC4Kernel {
+  static constexpr bool radial = true;
   static constexpr double support = 2.0;
   static constexpr const char* name = "wendland_c4";
   static double profile(double q) {
-    if (q >= 2) return 0;
     const double t = 1 - 0.5 * q, t2 = t * t;
-    return t2 * t2 * t2 * (35.0 / 12.0 * q * q + 3 * q + 1);
+    const double inside = t2 * t2 * t2 * (35.0 / 12.0 * q * q + 3 * q + 1);
+    return q < 2 ? inside : 0.0;  // evaluated, then selected: vectorises
   }
   template <int D>
   static constexpr double normalisation() {
@@ -77,13 +90,18 @@ struct WendlandC4Kernel {
     return D == 1 ? 27.0 / 32.0 : D == 2 ? 9.0 / (4.0 * pi) : 495.0 / (256.0 * pi);
   }
   template <int D>
+  static double scale(double eps) {
+    return normalisation<D>() / detail::power<D>(eps);
+  }
+  template <int D>
   static double value(const Vec<D>& dx, double eps) {
-    return normalisation<D>() / detail::power<D>(eps) * profile(norm(dx) / eps);
+    return scale<D>(eps) * profile(norm(dx) / eps);
   }
 };
 
 /// Gaussian exp(-q^2) truncated at q = 3 and renormalised over the truncated support.
 struct GaussianKernel {
+  static constexpr bool radial = true;
   static constexpr double support = 3.0;
   static constexpr const char* name = "gaussian";
   static double profile(double q) { return q < support ? std::exp(-q * q) : 0.0; }
@@ -99,15 +117,20 @@ struct GaussianKernel {
     return 1 / mass;
   }
   template <int D>
+  static double scale(double eps) {
+    static const double mass = normalisation<D>();  // erf is not constexpr: compute once
+    return mass / detail::power<D>(eps);
+  }
+  template <int D>
   static double value(const Vec<D>& dx, double eps) {
-    static const double scale = normalisation<D>();  // erf is not constexpr: compute once
-    return scale / detail::power<D>(eps) * profile(norm(dx) / eps);
+    return scale<D>(eps) * profile(norm(dx) / eps);
   }
 };
 
 /// Monaghan's M4' interpolating kernel, tensor product of the 1D profile (support |x| < 2).
 /// Used for remeshing: on a lattice of spacing eps it reproduces polynomials up to degree 2.
 struct M4PrimeKernel {
+  static constexpr bool radial = false;
   static constexpr double support = 2.0;
   static constexpr const char* name = "m4prime";
   static double profile(double x) {

@@ -1,7 +1,9 @@
 #pragma once
 // From particles to a concentration field (docs/method.md §3), at any set of target points
-// (the nodes of an output grid, or probes). Gathered per target point in a fixed particle
-// order: the result is the same for any number of threads.
+// (the nodes of an output grid, or probes). Onto a grid the kernel sums are scattered from the
+// particles (grid_scatter.hpp); at other targets (probes, the particles themselves) they are
+// gathered per target from a cell list. Both add the terms in an order fixed by the data:
+// the result is the same for any number of threads. The two agree to round-off.
 //
 //   plain      c(x) = sum Gamma_p zeta(x - x_p)
 //   rsf        c(x) = sum Gamma_p zeta / sum v_p zeta      (v_p nominal volume)
@@ -12,11 +14,14 @@
 // few particles to renormalise and the concentration is set to 0.
 #include <array>
 #include <cmath>
+#include <optional>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 #include "partrans/core/cell_list.hpp"
 #include "partrans/core/grid.hpp"
+#include "partrans/core/grid_scatter.hpp"
 #include "partrans/core/kernels.hpp"
 #include "partrans/core/particles.hpp"
 
@@ -104,41 +109,6 @@ struct ParticleTargets {
 
 }  // namespace detail
 
-/// Reconstructs at `targets.size()` points given by `targets.point(i)` (a Vec<D>).
-template <int D, class Targets>
-Reconstruction reconstruct(const ParticleStore<D>& particles, const Targets& targets,
-                           const ReconstructionOptions& opt) {
-  PARTRANS_REQUIRE(opt.epsilon > 0, ConfigError, "reconstruct: epsilon must be positive");
-  Reconstruction out;
-  with_kernel(opt.kernel, [&](auto kernel) {
-    using K = decltype(kernel);
-    const CellList<D> cells(particles.positions(), K::support * opt.epsilon);
-    const bool renormalise = uses_rsf(opt.method);
-    std::vector<double> num;
-    if (renormalise && opt.volumes == VolumeSource::kernel) {
-      // Volumes from the particle distribution: 1 / (number density at each particle).
-      std::vector<double> ones, density;
-      detail::gather<D, K>(particles, cells, detail::ParticleTargets<D>{particles}, opt, [](std::size_t) { return 1.0; },
-                           [](std::size_t) { return 0.0; }, density, ones);
-      std::vector<double> volume(particles.size());
-      for (std::size_t p = 0; p < volume.size(); ++p) volume[p] = 1.0 / density[p];  // > 0: the particle itself counts
-      detail::gather<D, K>(
-          particles, cells, targets, opt, [&](std::size_t p) { return particles.concentration[p] * volume[p]; },
-          [&](std::size_t p) { return volume[p]; }, num, out.density);
-    } else {
-      const bool current_volume = uses_relax(opt.method);
-      detail::gather<D, K>(
-          particles, cells, targets, opt, [&](std::size_t p) { return particles.weight[p]; },
-          [&](std::size_t p) { return current_volume ? std::exp(particles.log_volume[p]) : particles.nominal_volume[p]; },
-          num, out.density);
-    }
-    out.concentration.resize(num.size());
-    for (std::size_t i = 0; i < num.size(); ++i)
-      out.concentration[i] = renormalise ? (out.density[i] > opt.rsf_floor ? num[i] / out.density[i] : 0.0) : num[i];
-  });
-  return out;
-}
-
 /// Targets: the nodes of a grid.
 template <int D>
 struct GridTargets {
@@ -154,5 +124,55 @@ struct PointTargets {
   std::size_t size() const { return points.size(); }
   Vec<D> point(std::size_t i) const { return points[i]; }
 };
+
+namespace detail {
+template <class Targets>
+struct is_grid_targets : std::false_type {};
+template <int D>
+struct is_grid_targets<GridTargets<D>> : std::true_type {};
+}  // namespace detail
+
+/// Reconstructs at `targets.size()` points given by `targets.point(i)` (a Vec<D>).
+template <int D, class Targets>
+Reconstruction reconstruct(const ParticleStore<D>& particles, const Targets& targets,
+                           const ReconstructionOptions& opt) {
+  PARTRANS_REQUIRE(opt.epsilon > 0, ConfigError, "reconstruct: epsilon must be positive");
+  Reconstruction out;
+  with_kernel(opt.kernel, [&](auto kernel) {
+    using K = decltype(kernel);
+    std::optional<CellList<D>> cells;  // built only for gathers
+    auto cell_list = [&]() -> const CellList<D>& {
+      if (!cells) cells.emplace(particles.positions(), K::support * opt.epsilon);
+      return *cells;
+    };
+    auto sums = [&](auto&& a, auto&& b, std::vector<double>& num, std::vector<double>& den) {
+      if constexpr (detail::is_grid_targets<Targets>::value)
+        scatter_to_grid<D, K>(particles, targets.grid, opt.epsilon, opt.periodic, opt.period, a, b, num, den);
+      else
+        detail::gather<D, K>(particles, cell_list(), targets, opt, a, b, num, den);
+    };
+    const bool renormalise = uses_rsf(opt.method);
+    std::vector<double> num;
+    if (renormalise && opt.volumes == VolumeSource::kernel) {
+      // Volumes from the particle distribution: 1 / (number density at each particle).
+      std::vector<double> ones, density;
+      detail::gather<D, K>(particles, cell_list(), detail::ParticleTargets<D>{particles}, opt,
+                           [](std::size_t) { return 1.0; }, [](std::size_t) { return 0.0; }, density, ones);
+      std::vector<double> volume(particles.size());
+      for (std::size_t p = 0; p < volume.size(); ++p) volume[p] = 1.0 / density[p];  // > 0: the particle itself counts
+      sums([&](std::size_t p) { return particles.concentration[p] * volume[p]; },
+           [&](std::size_t p) { return volume[p]; }, num, out.density);
+    } else {
+      const bool current_volume = uses_relax(opt.method);
+      sums([&](std::size_t p) { return particles.weight[p]; },
+           [&](std::size_t p) { return current_volume ? std::exp(particles.log_volume[p]) : particles.nominal_volume[p]; },
+           num, out.density);
+    }
+    out.concentration.resize(num.size());
+    for (std::size_t i = 0; i < num.size(); ++i)
+      out.concentration[i] = renormalise ? (out.density[i] > opt.rsf_floor ? num[i] / out.density[i] : 0.0) : num[i];
+  });
+  return out;
+}
 
 }  // namespace partrans

@@ -1,0 +1,240 @@
+#pragma once
+// Kernel sums onto the nodes of a tensor grid by scattering from the particles:
+//   num[i] = sum_p a(p) zeta(x_i - x_p),   den[i] = sum_p b(p) zeta(x_i - x_p).
+// Each particle visits only the box of nodes around it that its support can reach, with the
+// kernel evaluated along contiguous rows of nodes (a loop the compiler vectorises), instead
+// of every target searching the particles of its neighbouring cells.
+//
+// Threads never write the same node at the same time, and every node receives its terms in
+// the same order whatever the thread count: the grid is cut into tiles at least as wide as a
+// particle's box, each particle (or periodic image) is listed with the tile of its box's
+// first node, and the tiles are processed in 2^D colour sweeps (tile index parities), so
+// that two tiles of one colour are a whole tile apart and their boxes cannot overlap. Inside
+// a tile, particles go in store order. The order of the terms is not that of the gather in
+// reconstruction.hpp, so the sums agree with it to round-off, not bit for bit; each term,
+// zeta(x_i - x_p) times a(p), has the same bits.
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstddef>
+#include <tuple>
+#include <utility>
+#include <vector>
+
+#include <omp.h>
+
+#include "partrans/core/grid.hpp"
+#include "partrans/core/particles.hpp"
+
+namespace partrans {
+
+namespace detail {
+
+/// Indices [first, last] of the nodes of `axis` in [lo, hi]; first > last when there are none.
+inline std::pair<std::ptrdiff_t, std::ptrdiff_t> nodes_between(const Axis& axis, double lo, double hi) {
+  const auto& x = axis.nodes();
+  const auto n = static_cast<std::ptrdiff_t>(x.size());
+  if (hi < x.front() || lo > x.back()) return {1, 0};
+  std::ptrdiff_t first, last;
+  if (axis.is_uniform()) {
+    // Estimate from the spacing, then settle on the node coordinates themselves.
+    const double h = axis.spacing();
+    first = std::clamp(static_cast<std::ptrdiff_t>(std::ceil((lo - x.front()) / h)), std::ptrdiff_t{0}, n - 1);
+    last = std::clamp(static_cast<std::ptrdiff_t>(std::floor((hi - x.front()) / h)), std::ptrdiff_t{0}, n - 1);
+    while (first > 0 && x[first - 1] >= lo) --first;
+    while (first < n && x[first] < lo) ++first;
+    while (last < n - 1 && x[last + 1] <= hi) ++last;
+    while (last >= 0 && x[last] > hi) --last;
+  } else {
+    first = std::lower_bound(x.begin(), x.end(), lo) - x.begin();
+    last = std::upper_bound(x.begin(), x.end(), hi) - x.begin() - 1;
+  }
+  return {first, last};
+}
+
+/// The largest number of nodes of `axis` inside any interval of length `width`.
+inline std::size_t most_nodes_within(const Axis& axis, double width) {
+  const auto& x = axis.nodes();
+  std::size_t most = 1;
+  for (std::size_t i = 0, j = 0; i < x.size(); ++i) {
+    j = std::max(j, i);
+    while (j + 1 < x.size() && x[j + 1] - x[i] <= width) ++j;
+    most = std::max(most, j - i + 1);
+  }
+  return most;
+}
+
+}  // namespace detail
+
+/// Adds the kernel sums of `particles` (and of their periodic images, shifted by a period
+/// along each axis with `periodic[a]`) onto `num` and `den`, which hold one value per node of
+/// `grid` and are overwritten. K is a kernel type of kernels.hpp; A and B map a particle
+/// index to its numerator and denominator weights.
+template <int D, class K, class A, class B>
+void scatter_to_grid(const ParticleStore<D>& particles, const Grid<D>& grid, double eps,
+                     const std::array<bool, 3>& periodic, const std::array<double, 3>& period, A&& a, B&& b,
+                     std::vector<double>& num, std::vector<double>& den) {
+  num.assign(grid.node_count(), 0.0);
+  den.assign(grid.node_count(), 0.0);
+  // Boxes are widened by a relative 1e-12 so that no node the kernel's own test would accept
+  // is missed by rounding; nodes outside the support add an exact zero.
+  const double reach = K::support * eps * (1 + 1e-12);
+
+  std::array<std::size_t, D> shape{}, tile{}, tiles{};
+  for (int d = 0; d < D; ++d) {
+    shape[d] = grid.shape(d);
+    tile[d] = std::max<std::size_t>(detail::most_nodes_within(grid.axis(d), 2 * reach), 8);
+    tiles[d] = (shape[d] + tile[d] - 1) / tile[d];
+  }
+  std::size_t tile_count = 1;
+  for (int d = 0; d < D; ++d) tile_count *= tiles[d];
+
+  // Periodic images: shift s in {-1, 0, 1} along each periodic axis, 3^P combinations.
+  int images = 1;
+  std::array<int, D> image_stride{};
+  for (int d = 0; d < D; ++d) {
+    image_stride[d] = images;
+    if (periodic[d]) images *= 3;
+  }
+  auto image_point = [&](std::size_t p, int image) {
+    Vec<D> x;
+    for (int d = 0; d < D; ++d) {
+      x[d] = particles.position[d][p];
+      if (periodic[d]) x[d] -= double((image / image_stride[d]) % 3 - 1) * period[d];
+    }
+    return x;
+  };
+  // The node box of a point, and the tile of its first node; false when no node is in reach.
+  auto box_of = [&](const Vec<D>& x, std::array<std::ptrdiff_t, D>& first, std::array<std::ptrdiff_t, D>& last,
+                    std::size_t& tile_index) {
+    tile_index = 0;
+    for (int d = D - 1; d >= 0; --d) {
+      std::tie(first[d], last[d]) = detail::nodes_between(grid.axis(d), x[d] - reach, x[d] + reach);
+      if (first[d] > last[d]) return false;
+      tile_index = tile_index * tiles[d] + static_cast<std::size_t>(first[d]) / tile[d];
+    }
+    return true;
+  };
+
+  // Entries (particle * images + image) listed tile by tile, in store order inside a tile:
+  // a counting sort over contiguous chunks of particles, one chunk per thread.
+  const std::size_t n = particles.size();
+  const int chunks = std::max(1, std::min<int>(omp_get_max_threads(), static_cast<int>(n / 4096) + 1));
+  std::vector<std::size_t> start(static_cast<std::size_t>(chunks) * tile_count + 1, 0);
+  auto chunk_range = [&](int c) {
+    return std::pair<std::size_t, std::size_t>{n * std::size_t(c) / std::size_t(chunks),
+                                               n * std::size_t(c + 1) / std::size_t(chunks)};
+  };
+  // Tile-major counters: start[t * chunks + c + 1] counts chunk c's entries in tile t.
+  auto for_each_entry = [&](int c, auto&& f) {
+    const auto [p0, p1] = chunk_range(c);
+    std::array<std::ptrdiff_t, D> first, last;
+    std::size_t t;
+    for (std::size_t p = p0; p < p1; ++p)
+      for (int image = 0; image < images; ++image)
+        if (box_of(image_point(p, image), first, last, t)) f(p * std::size_t(images) + std::size_t(image), t);
+  };
+#pragma omp parallel for schedule(static, 1) num_threads(chunks)
+  for (int c = 0; c < chunks; ++c)
+    for_each_entry(c, [&](std::size_t, std::size_t t) { ++start[t * std::size_t(chunks) + std::size_t(c) + 1]; });
+  for (std::size_t k = 1; k < start.size(); ++k) start[k] += start[k - 1];
+  std::vector<std::size_t> entries(start.back());
+  {
+    std::vector<std::size_t> fill(start.begin(), start.end() - 1);
+#pragma omp parallel for schedule(static, 1) num_threads(chunks)
+    for (int c = 0; c < chunks; ++c)
+      for_each_entry(c, [&](std::size_t e, std::size_t t) { entries[fill[t * std::size_t(chunks) + std::size_t(c)]++] = e; });
+  }
+
+  std::array<const double*, D> node{};
+  for (int d = 0; d < D; ++d) node[d] = grid.axis(d).nodes().data();
+  const std::ptrdiff_t row_stride1 = D > 1 ? static_cast<std::ptrdiff_t>(shape[0]) : 0;
+  const std::ptrdiff_t row_stride2 = D > 2 ? static_cast<std::ptrdiff_t>(shape[0] * shape[1]) : 0;
+
+  // One particle image: its terms along the rows of its node box.
+  auto deposit = [&](std::size_t entry) {
+    const std::size_t p = entry / std::size_t(images);
+    const Vec<D> x = image_point(p, static_cast<int>(entry % std::size_t(images)));
+    std::array<std::ptrdiff_t, D> first, last;
+    std::size_t t;
+    box_of(x, first, last, t);
+    const double ap = a(p), bp = b(p);
+    // One row along axis 0 at offsets d1, d2 along the other axes; the squared distance is
+    // summed in the order of norm(), ((dx0^2 + dx1^2) + dx2^2), for the bits of value().
+    // A term whose kernel value is zero is skipped, as in the gather (a weight that is not
+    // finite must not reach nodes outside its support).
+    auto row = [&](std::ptrdiff_t offset, double d1, double d2) {
+      // Everything the loop reads is a local copy, so that the compiler sees no aliasing.
+      double* __restrict nrow = num.data() + offset;
+      double* __restrict drow = den.data() + offset;
+      const double* __restrict x0 = node[0];
+      const std::ptrdiff_t i0 = first[0], i1 = last[0];
+      const double xp = x[0], e = eps, an = ap, bd = bp;
+      if constexpr (K::radial && D > 1) {
+        // Rows that miss the (widened) support sphere are skipped; inside, the whole row of
+        // the box is computed, which keeps rows full-width for the vector units.
+        if (d1 * d1 + d2 * d2 > reach * reach) return;
+      }
+      if constexpr (K::radial) {
+        const double scale = K::template scale<D>(e), d1sq = d1 * d1, d2sq = d2 * d2;
+        for (std::ptrdiff_t i = i0; i <= i1; ++i) {
+          const double d0 = x0[i] - xp;
+          double r2 = d0 * d0;
+          if constexpr (D > 1) r2 += d1sq;
+          if constexpr (D > 2) r2 += d2sq;
+          const double w = scale * K::profile(std::sqrt(r2) / e);
+          const double wn = an * w, wd = bd * w;
+          nrow[i] += w == 0 ? 0.0 : wn;
+          drow[i] += w == 0 ? 0.0 : wd;
+        }
+      } else {
+        for (std::ptrdiff_t i = i0; i <= i1; ++i) {
+          Vec<D> dx;
+          dx[0] = x0[i] - xp;
+          if constexpr (D > 1) dx[1] = d1;
+          if constexpr (D > 2) dx[2] = d2;
+          const double w = K::template value<D>(dx, e);
+          const double wn = an * w, wd = bd * w;
+          nrow[i] += w == 0 ? 0.0 : wn;
+          drow[i] += w == 0 ? 0.0 : wd;
+        }
+      }
+    };
+    if constexpr (D == 1) {
+      row(0, 0, 0);
+    } else if constexpr (D == 2) {
+      for (std::ptrdiff_t j = first[1]; j <= last[1]; ++j) {
+        row(j * row_stride1, node[1][j] - x[1], 0);
+      }
+    } else {
+      for (std::ptrdiff_t k = first[2]; k <= last[2]; ++k) {
+        for (std::ptrdiff_t j = first[1]; j <= last[1]; ++j)
+          row(j * row_stride1 + k * row_stride2, node[1][j] - x[1], node[2][k] - x[2]);
+      }
+    }
+  };
+
+  // Colour sweeps: tiles whose index parities equal the colour's bits.
+  for (int colour = 0; colour < (1 << D); ++colour) {
+    std::array<std::size_t, D> count{};
+    std::size_t in_colour = 1;
+    for (int d = 0; d < D; ++d) {
+      const std::size_t parity = (colour >> d) & 1;
+      count[d] = tiles[d] > parity ? (tiles[d] - parity + 1) / 2 : 0;
+      in_colour *= count[d];
+    }
+#pragma omp parallel for schedule(dynamic, 1)
+    for (std::ptrdiff_t m = 0; m < static_cast<std::ptrdiff_t>(in_colour); ++m) {
+      std::size_t rest = static_cast<std::size_t>(m), t = 0, stride = 1;
+      for (int d = 0; d < D; ++d) {
+        t += (2 * (rest % count[d]) + ((colour >> d) & 1)) * stride;
+        rest /= count[d];
+        stride *= tiles[d];
+      }
+      const std::size_t begin = start[t * std::size_t(chunks)], end = start[(t + 1) * std::size_t(chunks)];
+      for (std::size_t k = begin; k < end; ++k) deposit(entries[k]);
+    }
+  }
+}
+
+}  // namespace partrans
