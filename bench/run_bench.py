@@ -18,6 +18,7 @@ docs/performance.md between <!-- bench:NAME --> and <!-- /bench:NAME --> are rew
 results.json only, and only after a full run without --filter.
 """
 import argparse
+import csv
 import datetime
 import json
 import os
@@ -111,6 +112,16 @@ def machine(build):
             if m:
                 cache[m.group(1)] = m.group(2)
     compiler = cache.get("CMAKE_CXX_COMPILER") or shutil.which("c++") or "c++"
+    # The flags the benchmarks were really compiled with (build type, PARTRANS_NATIVE and the
+    # core's own options), from the compile command of one benchmark source.
+    flags = cache.get("CMAKE_CXX_FLAGS_RELEASE")
+    commands = build / "compile_commands.json"
+    if commands.exists():
+        for entry in json.loads(commands.read_text()):
+            if entry.get("file", "").endswith("bench_advection.cpp"):
+                words = entry.get("command", "").split()
+                flags = " ".join(w for w in words if re.match(r"-(O|m|f|std=|DNDEBUG)", w))
+                break
     os_release = {}
     if Path("/etc/os-release").exists():
         for line in Path("/etc/os-release").read_text().splitlines():
@@ -129,7 +140,7 @@ def machine(build):
         "memory_bytes": int(mem.group(1)) * 1024 if mem else None,
         "compiler": (run_text([compiler, "--version"]).splitlines() or [compiler])[0],
         "build_type": cache.get("CMAKE_BUILD_TYPE"),
-        "cxx_flags": cache.get("CMAKE_CXX_FLAGS_RELEASE"),
+        "cxx_flags": flags,
         "os": os_release.get("PRETTY_NAME", platform.platform()),
         "kernel": platform.release(),
         "python": platform.python_version(),
@@ -356,17 +367,77 @@ def memory_figures(exe, quick, m):
     ]
 
 
-JET_CASE = ROOT / "examples" / "04_jet_in_crossflow" / "jet.toml"
+JET_DIR = ROOT / "examples" / "04_jet_in_crossflow"
+JET_CASE = JET_DIR / "jet.toml"
+JET_REFERENCE = JET_DIR / "data" / "jet_openfoam.vti"   # OpenFOAM, 8 cells across the exit
+JET_MAKE_CASES = ("examples/04_jet_in_crossflow/openfoam/run_openfoam.sh (the reference mesh) and "
+                  "examples/04_jet_in_crossflow/openfoam/run_meshes.sh (the coarser meshes, openfoam_cN)")
+JET_ERRORS = ("cross_planes_mean", "symmetry_plane")
+
+
+def cells_across_exit(block_mesh_dict):
+    """Cells across the jet exit: the x count of the middle block (make_case.py's 3 x 3 blocks)."""
+    counts = re.findall(r"hex\s*\([^)]*\)\s*\((\d+)\s+\d+\s+\d+\)", block_mesh_dict.read_text())
+    return int(counts[4]) if len(counts) == 9 else None
+
+
+def openfoam_jet_cases(build):
+    """The OpenFOAM tracer cases (D = 0.01) of the jet in crossflow in their default build folders:
+    the reference mesh (openfoam/, sampled as data/jet_openfoam.vti) and the coarser meshes of
+    openfoam/run_meshes.sh (openfoam_cN/, sampled as openfoam_cN/jet_openfoam.vti)."""
+    base = build / "examples" / "04_jet_in_crossflow"
+    found = []
+    for work in [base / "openfoam", *sorted(base.glob("openfoam_c*"))]:
+        if not re.fullmatch(r"openfoam(_c\d+)?", work.name):
+            continue
+        case = work / "tracer_D0.01"
+        sampled = JET_REFERENCE if work.name == "openfoam" else work / "jet_openfoam.vti"
+        if not (case / "0" / "phi").exists() or not sampled.exists():
+            continue
+        info_path = work / "run_openfoam.json"
+        info = json.loads(info_path.read_text()) if info_path.exists() else {}
+        log = work / "flow" / "log.simpleFoam"
+        if "simpleFoam_iterations" not in info and log.exists():   # a case from before run_openfoam.json
+            times = [float(d.name) for d in (work / "flow").iterdir() if re.fullmatch(r"[0-9.]+", d.name)]
+            info.update(simpleFoam_iterations=int(max(times)),
+                        simpleFoam_converged="SIMPLE solution converged" in log.read_text())
+        block_mesh = work / "flow" / "system" / "blockMeshDict"
+        cells_per_d = info.get("cells_per_d") or (cells_across_exit(block_mesh) if block_mesh.exists() else None)
+        found.append(dict(work=work, case=case, sampled=sampled, cells_per_d=cells_per_d, info=info,
+                          reference=work.name == "openfoam"))
+    return sorted(found, key=lambda c: c["cells_per_d"] or 0)
+
+
+def jet_plane_errors(runs, fields, tmp):
+    """compare.py's relative L2 plane errors against the reference tracer (data/jet_openfoam.vti,
+    c_D0.01), the fields evaluated at the nodes of the first run's output grid: {label: row}."""
+    cmd = [PYTHON, str(JET_DIR / "compare.py"), "--openfoam", str(JET_REFERENCE), "--tracer", "c_D0.01",
+           "--out", str(tmp / "jet_compare"), "--no-figures"]
+    cmd += [f"{label}={path}" for label, path in runs]
+    for label, path in fields:
+        cmd += ["--field", f"{label}={path}"]
+    done = subprocess.run(cmd, capture_output=True, text=True)
+    if done.returncode != 0:
+        print(f"run_bench: compare.py failed, no plane errors: {done.stderr.strip()[-1000:]}", file=sys.stderr)
+        return {}
+    print(done.stdout.strip())
+    with open(tmp / "jet_compare" / "planes.csv") as f:
+        return {row["run"]: {k: float(v) for k, v in row.items() if k not in ("run", "array", "grid_spacing")}
+                for row in csv.DictReader(f)}
 
 
 def whole_run_figures(bindir, build, quick, m, tmp):
     """The jet-in-crossflow demo case (plain) run to its steady criterion, 1 and 2 threads, and
-    OpenFOAM's scalarTransportFoam on the same tracer when OpenFOAM and its case are there
-    (examples/04_jet_in_crossflow/openfoam/run_openfoam.sh leaves them in the build folder)."""
+    OpenFOAM's scalarTransportFoam on the same tracer for every OpenFOAM case found in the build
+    folder (openfoam_jet_cases: the reference mesh and the coarser ones). Each gets its plane errors
+    against the reference tracer (compare.py, at partrans' output nodes), and each partrans run the
+    ratio of its wall time to the OpenFOAM time at matched error: the coarsest mesh whose error is
+    at most partrans', for the mean cross-plane error and for the symmetry plane."""
     figures = []
     settings = ["--set", "reconstruction.method=plain"]
     if quick:
         settings += ["--set", "time.end=4", "--set", "average.start=2"]
+    runs = []
     for threads in (1, 2):
         out = tmp / f"jet_{threads}"
         start = time.monotonic()
@@ -380,22 +451,79 @@ def whole_run_figures(bindir, build, quick, m, tmp):
         figures.append(figure("whole_run.jet_seconds", wall, "s", m, case="examples/04_jet_in_crossflow/jet.toml",
                               method="plain", threads=threads, steady_time=float(steady.group(1)) if steady else None,
                               steps=int(head.group(1)), dt=float(head.group(2)), particles=int(head.group(3))))
-    case = build / "examples" / "04_jet_in_crossflow" / "openfoam" / "tracer_D0.01"
-    if shutil.which("scalarTransportFoam") and (case / "0" / "phi").exists() and not quick:
-        work = tmp / "openfoam_tracer"
-        shutil.copytree(case / "0", work / "0")
-        shutil.copytree(case / "constant", work / "constant")
-        shutil.copytree(case / "system", work / "system")
-        env = dict(os.environ, WM_PROJECT_DIR=os.environ.get("WM_PROJECT_DIR", "/usr/share/openfoam"))
+        runs.append((f"partrans {threads}", out))
+
+    cases = []
+    if quick:
+        print("run_bench: whole_run: --quick, OpenFOAM skipped")
+    elif not shutil.which("scalarTransportFoam"):
+        print("run_bench: whole_run: scalarTransportFoam not on PATH (Debian's openfoam), OpenFOAM skipped")
+    else:
+        cases = openfoam_jet_cases(build)
+        if cases:
+            print("run_bench: whole_run: OpenFOAM cases found: " +
+                  ", ".join(f"{c['work'].relative_to(build)} ({c['cells_per_d'] or '?'} cells across the exit)"
+                            for c in cases))
+        else:
+            print(f"run_bench: whole_run: no OpenFOAM case under {build / 'examples' / '04_jet_in_crossflow'}; "
+                  f"make them with {JET_MAKE_CASES}")
+    env = dict(os.environ, WM_PROJECT_DIR=os.environ.get("WM_PROJECT_DIR", "/usr/share/openfoam"))
+    openfoam = []
+    for i, c in enumerate(cases):
+        work = tmp / f"openfoam_tracer_{i}"
+        for part in ("0", "constant", "system"):
+            shutil.copytree(c["case"] / part, work / part)
         start = time.monotonic()
         done = subprocess.run(["scalarTransportFoam"], cwd=work, capture_output=True, text=True, env=env)
         wall = time.monotonic() - start
         cells = re.search(r"^\s*cells:\s*(\d+)", subprocess.run(["checkMesh"], cwd=work, capture_output=True, text=True,
                                                               env=env).stdout, re.M)
-        if done.returncode == 0:
-            figures.append(figure("whole_run.openfoam_scalar_transport_seconds", wall, "s", m,
-                                  solver="scalarTransportFoam (steady, frozen flux)", diffusivity=0.01, threads=1,
-                                  cells=int(cells.group(1)) if cells else None))
+        if done.returncode != 0:
+            print(f"run_bench: whole_run: scalarTransportFoam failed in a copy of {c['case']}", file=sys.stderr)
+            continue
+        iterations = len(re.findall(r"^Time = ", done.stdout, re.M))
+        info = c["info"]
+        figures.append(figure("whole_run.openfoam_scalar_transport_seconds", wall, "s", m,
+                              solver="scalarTransportFoam (steady, frozen flux)", diffusivity=0.01, threads=1,
+                              cells=int(cells.group(1)) if cells else None, cells_per_d=c["cells_per_d"],
+                              reference_mesh=c["reference"], iterations=iterations,
+                              case=str(c["case"].relative_to(build)),
+                              simple_foam_iterations=info.get("simpleFoam_iterations"),
+                              simple_foam_converged=info.get("simpleFoam_converged"),
+                              simple_foam_seconds=info.get("simpleFoam_seconds")))
+        openfoam.append((f"openfoam {i}", c["sampled"], figures[-1]))
+
+    errors = jet_plane_errors(runs, [(label, path) for label, path, _ in openfoam], tmp)
+    for f, (label, _) in zip((f for f in figures if f["name"] == "whole_run.jet_seconds"), runs):
+        f["parameters"].update({name: errors.get(label, {}).get(name) for name in JET_ERRORS},
+                               plane_errors=errors.get(label))
+    for label, _, f in openfoam:
+        f["parameters"].update({name: errors.get(label, {}).get(name) for name in JET_ERRORS},
+                               plane_errors=errors.get(label))
+
+    # partrans' time over OpenFOAM's at matched error.
+    of_figs = sorted((f for _, _, f in openfoam if f["parameters"].get("cells")), key=lambda f: f["parameters"]["cells"])
+    for f in [f for f in figures if f["name"] == "whole_run.jet_seconds"]:
+        for measure in JET_ERRORS:
+            e = f["parameters"].get(measure)
+            usable = [g for g in of_figs if g["parameters"].get(measure) is not None]
+            matched = [g for g in usable if g["parameters"][measure] <= e] if e is not None else []
+            if not matched:
+                continue
+            g = matched[0]
+            coarser = [h for h in usable if h["parameters"]["cells"] < g["parameters"]["cells"]]
+            gp = g["parameters"]
+            figures.append(figure(
+                "whole_run.partrans_over_openfoam_at_matched_error", f["value"] / g["value"], "x", m,
+                threads=f["parameters"]["threads"], error_measure=measure, partrans_error=e,
+                partrans_seconds=f["value"], openfoam_seconds=g["value"], openfoam_cells=gp["cells"],
+                openfoam_cells_per_d=gp["cells_per_d"], openfoam_error=gp[measure],
+                openfoam_reference_mesh=gp["reference_mesh"],
+                # bracketed: a coarser mesh was run and its error is above partrans' (else a coarser
+                # mesh than those run might match too, and the ratio is a lower bound)
+                bracketed=bool(coarser),
+                next_coarser_cells_per_d=coarser[-1]["parameters"]["cells_per_d"] if coarser else None,
+                next_coarser_error=coarser[-1]["parameters"][measure] if coarser else None))
     return figures
 
 
@@ -509,6 +637,63 @@ def table(header, rows):
     return "\n".join(lines)
 
 
+def whole_run_table(find):
+    """The jet in crossflow: partrans' whole run and OpenFOAM's scalarTransportFoam on each mesh
+    found, with their plane errors against the reference tracer and the time ratio at matched error."""
+    def err(p, measure):
+        v = p.get(measure)
+        return "–" if v is None else f"{v:.3f}"
+
+    def mesh(rp):
+        return (f"{rp['openfoam_cells_per_d']} cells/D" if rp.get("openfoam_cells_per_d")
+                else f"{rp['openfoam_cells']:,} cells".replace(",", " "))
+
+    def measure_name(measure):
+        return "cross planes" if measure == "cross_planes_mean" else "y = 0"
+
+    rows = []
+    ratios = find("whole_run.partrans_over_openfoam_at_matched_error")
+    for f in sorted(find("whole_run.jet_seconds"), key=lambda f: f["parameters"]["threads"]):
+        p = f["parameters"]
+        steady = f"steady at t = {p['steady_time']:g}" if p["steady_time"] else "not steady"
+        matched = []
+        for r in (r for r in ratios if r["parameters"]["threads"] == p["threads"]):
+            rp = r["parameters"]
+            bound = "" if rp["bracketed"] else "≥ "
+            matched.append(f"{bound}{r['value']:.0f}× ({measure_name(rp['error_measure'])}: OpenFOAM {mesh(rp)})")
+        rows.append([f"partrans, {p['method']} ({p['steps']} steps of {p['dt']:g}, {steady})", p["threads"],
+                     f"{p['particles']:,} particles".replace(",", " "), err(p, "cross_planes_mean"),
+                     err(p, "symmetry_plane"), f"{f['value']:.1f} s", "; ".join(matched) or "–"])
+    simple = []
+    for f in sorted(find("whole_run.openfoam_scalar_transport_seconds"), key=lambda f: f["parameters"].get("cells") or 0):
+        p = f["parameters"]
+        cells = f"{p['cells']:,} cells".replace(",", " ") if p.get("cells") else "–"
+        across = f", {p['cells_per_d']} cells across the exit" if p.get("cells_per_d") else ""
+        reference = p.get("reference_mesh")
+        matches = sorted({measure_name(r["parameters"]["error_measure"]) for r in ratios
+                          if r["parameters"]["openfoam_cells"] == p.get("cells")})
+        note = ("reference (errors 0 by definition)" if reference else "") + \
+               ("; " if reference and matches else "") + \
+               (f"matched to partrans ({', '.join(matches)})" if matches else "")
+        rows.append([f"OpenFOAM {p['solver']}{across}", p["threads"], cells, err(p, "cross_planes_mean"),
+                     err(p, "symmetry_plane"), f"{f['value']:.1f} s", note or "–"])
+        if p.get("simple_foam_iterations") is not None:
+            took = f"{p['simple_foam_seconds']:.0f} s, " if p.get("simple_foam_seconds") is not None else ""
+            simple.append(f"{p['cells_per_d']} cells/D: {took}{p['simple_foam_iterations']} iterations" +
+                          ("" if p.get("simple_foam_converged") else " (not converged)"))
+    if not rows:
+        return "_Not measured._"
+    text = table(["run", "threads", "particles or cells", "error, mean of x/D = 2…10", "error, y = 0", "wall time",
+                  "partrans time over OpenFOAM's at matched error"], rows)
+    text += ("\n\nErrors: relative L2 `‖c − c_ref‖ / ‖c_ref‖` against OpenFOAM's tracer on the 8-cell mesh "
+             "(`data/jet_openfoam.vti`, `c_D0.01`) at partrans' output nodes (spacing 1/3), mean over the cross "
+             "planes x/D = 2, 4, 6, 8, 10 and in the symmetry plane. Matched error: the coarsest OpenFOAM mesh whose "
+             "error is at most partrans' (≥: no coarser mesh was run, so the ratio is a lower bound). OpenFOAM's "
+             "time is scalarTransportFoam alone, on the frozen flux of the mesh's own simpleFoam flow")
+    text += (f" (simpleFoam, timed by run_openfoam.sh: {'; '.join(simple)})." if simple else ".")
+    return text
+
+
 def render_tables(results):
     def find(name, **match):
         return [f for f in results if f["name"] == name and all(f["parameters"].get(k) == v for k, v in match.items())]
@@ -605,19 +790,7 @@ def render_tables(results):
     else:
         tables["memory"] = "_Not measured._"
 
-    rows = []
-    for f in sorted(find("whole_run.jet_seconds"), key=lambda f: f["parameters"]["threads"]):
-        p = f["parameters"]
-        rows.append([f"partrans, {p['method']}", p["threads"], f"{p['particles']:,}".replace(",", " "),
-                     f"{p['steps']} × {p['dt']:g}", f"{p['steady_time']:g}" if p["steady_time"] else "not steady",
-                     f"{f['value']:.1f} s"])
-    for f in find("whole_run.openfoam_scalar_transport_seconds"):
-        p = f["parameters"]
-        cells = f"{p['cells']:,} cells".replace(",", " ") if p.get("cells") else "–"
-        rows.append([f"OpenFOAM {p['solver']}", p["threads"], cells, "–",
-                     "–", f"{f['value']:.1f} s"])
-    tables["whole_run"] = table(["run", "threads", "particles at the end", "steps", "steady at t", "wall time"],
-                                rows) if rows else "_Not measured._"
+    tables["whole_run"] = whole_run_table(find)
     return tables
 
 

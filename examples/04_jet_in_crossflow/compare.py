@@ -2,16 +2,28 @@
 /usr/bin/python3; needs python3-vtk9, python3-numpy, python3-scipy, python3-matplotlib).
 
     /usr/bin/python3 compare.py --openfoam data/jet_openfoam.vti --tracer c_D0.01 \
-        --out DIR LABEL=RUN_DIR [LABEL=RUN_DIR ...] [--reference LABEL=RUN_DIR]
+        --out DIR LABEL=RUN_DIR [LABEL=RUN_DIR ...] [--reference LABEL=RUN_DIR] \
+        [--field LABEL=FILE.vti[:ARRAY] ...] [--grid RUN_DIR|FILE.vti | --grid-spacing H] [--no-figures]
 
 Each RUN_DIR is a partrans output folder: its last field_*.vti (array mean_concentration,
 else concentration), or with --reference its reference.vti (the backward-characteristics
-answer). OpenFOAM's tracer is interpolated (trilinearly) onto each run's output grid. For the
-symmetry plane y = 0 and the cross planes x/D = 2, 4, 6, 8, 10 it writes:
-  planes.csv      the relative L2 error ||c - c_OF|| / ||c_OF|| in each plane, per run
+answer). OpenFOAM's tracer is interpolated (trilinearly) onto each run's output grid.
+
+--field compares another solver's field the same way, e.g. OpenFOAM on a coarser mesh as
+sampled by openfoam/sample_openfoam.py (ARRAY defaults to --tracer). A field is evaluated,
+like the reference, by trilinear interpolation at the nodes of --grid: a partrans output folder
+(its last field_*.vti) or any .vti, or with --grid-spacing H the nodes of spacing H over the box
+of --openfoam; by default the output grid of the first LABEL=RUN_DIR, or, with no run given, the
+field's own grid. jet.toml's output grid is --grid-spacing 1/3 over [-2, 12] x [-3, 3] x [0, 11]
+(43 x 19 x 34 nodes), a subset of the 1/6 sampling grid: there both fields are taken at their own
+nodes, and the errors are those of a partrans run on the same points.
+
+For the symmetry plane y = 0 and the cross planes x/D = 2, 4, 6, 8, 10 it writes:
+  planes.csv      the relative L2 error ||c - c_OF|| / ||c_OF|| in each plane, per run, and
+                  cross_planes_mean, the mean of the five cross-plane errors
   trajectory.csv  along x in the symmetry plane: height and value of the concentration
                   maximum (the jet trajectory and its decay), per run and for OpenFOAM
-  symmetry_plane.png, cross_planes.png, trajectory.png
+  symmetry_plane.png, cross_planes.png, trajectory.png (not with --no-figures)
 and prints the table of plane errors.
 """
 import argparse
@@ -61,6 +73,51 @@ def run_field(run: Path, reference: bool):
     raise SystemExit(f"{fields[-1]}: no concentration array")
 
 
+class Grid:
+    """The nodes a --field is evaluated at, and the field there (an Image-like .axes)."""
+
+    def __init__(self, axes, path):
+        self.axes, self.path = axes, path
+
+
+def field_spec(spec, tracer):
+    """LABEL=FILE.vti[:ARRAY] -> (label, path, array)."""
+    label, _, rest = spec.partition("=")
+    if not rest:
+        raise SystemExit(f"{spec}: expected LABEL=FILE.vti[:ARRAY]")
+    head, sep, tail = rest.rpartition(":")
+    if sep and head.endswith(".vti") and "/" not in tail:
+        return label, Path(head), tail
+    return label, Path(rest), tracer
+
+
+def grid_axes(where: Path):
+    """The axes of a partrans output folder's last field_*.vti, or of a .vti."""
+    if where.is_dir():
+        fields = sorted(where.glob("field_*.vti"))
+        if not fields:
+            raise SystemExit(f"{where}: no field_*.vti")
+        where = fields[-1]
+    return Image(where).axes
+
+
+def on_nodes(interp, axes):
+    X, Y, Z = np.meshgrid(*axes, indexing="ij")
+    return interp(np.stack([X, Y, Z], axis=-1))
+
+
+def plane_errors(axes, c, c_ref):
+    """Relative L2 errors in the symmetry plane and each cross plane, and their mean over x."""
+    x, y, z = axes
+    j0 = plane_index(y, 0.0)
+    row = {"symmetry_plane": relative_l2(c[:, j0, :], c_ref[:, j0, :])}
+    for xp in PLANES_X:
+        i = plane_index(x, xp)
+        row[f"x={xp:g}"] = relative_l2(c[i], c_ref[i])
+    row["cross_planes_mean"] = float(np.mean([row[f"x={xp:g}"] for xp in PLANES_X]))
+    return row
+
+
 def plane_index(axis_values, x):
     k = int(np.argmin(np.abs(axis_values - x)))
     if abs(axis_values[k] - x) > 1e-6 * max(1.0, abs(x)):
@@ -96,6 +153,15 @@ def main():
     ap.add_argument("runs", nargs="*", metavar="LABEL=RUN_DIR")
     ap.add_argument("--reference", action="append", default=[], metavar="LABEL=RUN_DIR",
                     help="a run whose reference.vti is compared (backward characteristics)")
+    ap.add_argument("--field", action="append", default=[], metavar="LABEL=FILE.vti[:ARRAY]",
+                    help="another solver's field compared like a run (e.g. OpenFOAM on a coarser mesh)")
+    ap.add_argument("--grid", type=Path, metavar="RUN_DIR|FILE.vti",
+                    help="nodes at which the --field entries are evaluated (default: the first run's output "
+                         "grid, else each field's own grid)")
+    ap.add_argument("--grid-spacing", type=float, metavar="H",
+                    help="evaluate the --field entries on nodes of spacing H over the box of --openfoam "
+                         "(1/3: partrans' coarse output grid of jet.toml)")
+    ap.add_argument("--no-figures", action="store_true", help="only planes.csv, trajectory.csv and the table")
     ap.add_argument("--openfoam", type=Path, required=True)
     ap.add_argument("--tracer", default="c_D0.01", help="OpenFOAM tracer array")
     ap.add_argument("--out", type=Path, required=True)
@@ -111,8 +177,8 @@ def main():
     of_interp = RegularGridInterpolator(of.axes, c_of_full)
 
     items = [(s, False) for s in a.runs] + [(s, True) for s in a.reference]
-    if not items:
-        raise SystemExit("compare.py: give at least one LABEL=RUN_DIR")
+    if not items and not a.field:
+        raise SystemExit("compare.py: give at least one LABEL=RUN_DIR or --field LABEL=FILE.vti")
     runs = []
     for spec, ref in items:
         label, _, folder = spec.partition("=")
@@ -122,17 +188,33 @@ def main():
         X, Y, Z = np.meshgrid(*image.axes, indexing="ij")
         c_of = of_interp(np.stack([X, Y, Z], axis=-1))
         runs.append(dict(label=label, image=image, c=c, c_of=c_of, array=name))
+    if a.grid is not None and a.grid_spacing is not None:
+        raise SystemExit("compare.py: give --grid or --grid-spacing, not both")
+    grid = a.grid if a.grid is not None else (Path(a.runs[0].partition("=")[2]) if a.runs else None)
+    grid_nodes = grid_axes(grid) if grid is not None and a.field else None
+    if a.grid_spacing is not None:
+        grid_nodes = [np.linspace(ax[0], ax[-1], int(round((ax[-1] - ax[0]) / a.grid_spacing)) + 1) for ax in of.axes]
+        grid = f"spacing {a.grid_spacing:.6g} over the box of {a.openfoam}"
+    for spec in a.field:
+        label, path, name = field_spec(spec, a.tracer)
+        source = Image(path, name)
+        if source.array(name) is None:
+            raise SystemExit(f"{path}: no array {name}")
+        if grid is None:
+            axes, where = source.axes, path
+        else:
+            axes, where = grid_nodes, grid
+        c = on_nodes(RegularGridInterpolator(source.axes, source.array(name)), axes)
+        runs.append(dict(label=label, image=Grid(axes, where), c=c, c_of=on_nodes(of_interp, axes),
+                         array=f"{path.name}:{name}"))
+        print(f"{label}: {path} ({name}) at the nodes of {where}")
 
     a.out.mkdir(parents=True, exist_ok=True)
     rows = []
     for r in runs:
-        x, y, z = r["image"].axes
-        j0 = plane_index(y, 0.0)
-        row = {"run": r["label"], "array": r["array"], "grid_spacing": f"{x[1] - x[0]:.6g}",
-               "symmetry_plane": relative_l2(r["c"][:, j0, :], r["c_of"][:, j0, :])}
-        for xp in PLANES_X:
-            i = plane_index(x, xp)
-            row[f"x={xp:g}"] = relative_l2(r["c"][i], r["c_of"][i])
+        x = r["image"].axes[0]
+        row = {"run": r["label"], "array": r["array"], "grid_spacing": f"{x[1] - x[0]:.6g}"}
+        row.update(plane_errors(r["image"].axes, r["c"], r["c_of"]))
         rows.append(row)
     keys = list(rows[0].keys())
     with open(a.out / "planes.csv", "w", newline="") as f:
@@ -162,7 +244,22 @@ def main():
         for xi, zi, ci in zip(x[sel], zc, cm):
             w.writerow([a.peer_label, f"{xi:.6g}", f"{zi:.6g}", f"{ci:.6g}"])
 
-    # Figures.
+    if not a.no_figures:
+        figures(a, of, c_of_full, runs, traj)
+    print_table(a, rows)
+
+
+def print_table(a, rows):
+    head = f"{'run':<22}{'y=0':>8}" + "".join(f"{f'x={xp:g}':>8}" for xp in PLANES_X) + f"{'mean x':>8}"
+    print(f"relative L2 error against {a.peer_label} ({a.tracer}) in each plane:")
+    print(head)
+    for row in rows:
+        print(f"{row['run']:<22}{row['symmetry_plane']:>8.3f}" + "".join(f"{row[f'x={xp:g}']:>8.3f}" for xp in PLANES_X)
+              + f"{row['cross_planes_mean']:>8.3f}")
+    print(f"{'figures and ' if not a.no_figures else ''}CSV in {a.out}")
+
+
+def figures(a, of, c_of_full, runs, traj):
     vmax = 1.0
     n = len(runs) + 1
     panel_rows = (n + 1) // 2
@@ -212,13 +309,6 @@ def main():
     ax2.legend(fontsize=8)
     fig.savefig(a.out / "trajectory.png", dpi=110)
     plt.close(fig)
-
-    head = f"{'run':<22}{'y=0':>8}" + "".join(f"{f'x={xp:g}':>8}" for xp in PLANES_X)
-    print(f"relative L2 error against {a.peer_label} ({a.tracer}) in each plane:")
-    print(head)
-    for row in rows:
-        print(f"{row['run']:<22}{row['symmetry_plane']:>8.3f}" + "".join(f"{row[f'x={xp:g}']:>8.3f}" for xp in PLANES_X))
-    print(f"figures and CSV in {a.out}")
 
 
 if __name__ == "__main__":

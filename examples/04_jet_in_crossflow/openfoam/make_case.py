@@ -7,6 +7,15 @@ the exit, graded towards it and towards the wall. `--cells-per-d` sets the resol
 across the exit); the other blocks follow.
 
     /usr/bin/python3 make_case.py CASE_DIR [--cells-per-d 8] [--iterations 2000]
+    /usr/bin/python3 make_case.py CASE_DIR --tracer DT [--tracer-residual 1e-6] [--tracer-iterations 500]
+
+The tracer case iterates scalarTransportFoam until the initial residual of T is below
+`--tracer-residual` (default 1e-6, SIMPLE residualControl; about 20 iterations on these
+meshes), at most `--tracer-iterations` (default 500). The explicit (deferred-correction) part
+of `linearUpwind` needs those iterations: after 3 the residual is still 0.2 and the tracer is
+off by about 9 % in the cross planes. `--tracer-residual 0` turns the residual control off and
+runs exactly `--tracer-iterations`. Whether a run converged is for the caller to check
+(run_openfoam.sh looks for "SIMPLE solution converged" in the log and stops if it is missing).
 """
 import argparse
 import math
@@ -174,9 +183,12 @@ boundaryField
     return cells
 
 
-def write_tracer_controls(case, diffusivity):
-    """Steady scalarTransportFoam on the frozen flux of the flow case (its U and phi)."""
-    write_control_dict(case, "scalarTransportFoam", "startTime", 3)
+def write_tracer_controls(case, diffusivity, iterations=500, residual=1e-6):
+    """Steady scalarTransportFoam on the frozen flux of the flow case (its U and phi): until T's
+    initial residual is below `residual`, at most `iterations`; with `residual` 0 (or None)
+    exactly `iterations`."""
+    write_control_dict(case, "scalarTransportFoam", "startTime", iterations)
+    control = f" residualControl {{ T {residual:g}; }}" if residual else ""
 
     foam_file(case / "system/fvSchemes", "dictionary", "fvSchemes", """
 ddtSchemes      { default steadyState; }
@@ -191,7 +203,7 @@ solvers
 {
     T { solver PBiCGStab; preconditioner DILU; tolerance 1e-10; relTol 0; maxIter 5000; }
 }
-SIMPLE { nNonOrthogonalCorrectors 0; }
+SIMPLE { nNonOrthogonalCorrectors 0;""" + control + """ }
 """)
     foam_file(case / "constant/transportProperties", "dictionary", "transportProperties",
               f"\nDT              {diffusivity};\n")
@@ -217,9 +229,14 @@ def main():
     ap.add_argument("--iterations", type=int, default=2000)
     ap.add_argument("--tracer", type=float, metavar="DT",
                     help="write the controls of a scalarTransportFoam case with diffusivity DT instead")
+    ap.add_argument("--tracer-iterations", type=int, default=500, metavar="N",
+                    help="most scalarTransportFoam iterations (default 500; with --tracer-residual 0 the number run)")
+    ap.add_argument("--tracer-residual", type=float, default=1e-6, metavar="R",
+                    help="stop scalarTransportFoam when T's initial residual is below R (residualControl; "
+                         "default 1e-6; 0: no residual control, a fixed number of iterations)")
     a = ap.parse_args()
     if a.tracer is not None:
-        write_tracer_controls(a.case, a.tracer)
+        write_tracer_controls(a.case, a.tracer, a.tracer_iterations, a.tracer_residual)
         return
     cells = write_flow_case(a.case, a.cells_per_d, a.iterations)
     print(f"{a.case}: flow case, {a.cells_per_d} cells across the exit, {cells} cells")
