@@ -10,9 +10,10 @@
 # norm of the partrans rows. Writes build/examples/04_jet_in_crossflow/compare_openfoam_meshes/
 # (planes.csv, meshes.md) and prints the table.
 #
-# Usage: run_meshes.sh [--compare-only] [N ...]   (default N: 2 3 4 5 6 7; about 1.5 minutes)
+# Usage: run_meshes.sh [--compare-only] [N ...]   (default N: 2 3 4 5 6 7; about 2 minutes)
 #   --compare-only: no OpenFOAM runs, only the comparison of the cases already there.
-#   Environment as for run_openfoam.sh (TRACER_ITERATIONS, TRACER_RESIDUAL, SPACING).
+#   Environment as for run_openfoam.sh (TRACER_RESIDUAL=1e-6, TRACER_ITERATIONS=500, SPACING): the
+#   tracers are iterated to convergence, and a mesh whose tracer does not converge stops the script.
 set -euo pipefail
 here="$(cd "$(dirname "$0")" && pwd)"
 example="$(cd "$here/.." && pwd)"

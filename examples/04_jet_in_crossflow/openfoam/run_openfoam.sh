@@ -95,6 +95,10 @@ write_json() {
  "sampled": $1, "spacing": $spacing}
 JSON
 }
+if ! $residual_control; then
+  echo "run_openfoam.sh: WARNING: TRACER_RESIDUAL=$tracer_residual: the tracers ran a fixed $tracer_iterations" \
+       "iterations and are not checked for convergence (see the last initial residuals above)" >&2
+fi
 if [ ${#unconverged[@]} -gt 0 ]; then
   write_json null
   {
