@@ -1,6 +1,7 @@
 // Cell list (cell_list.hpp): the particles within a radius found through the bins are exactly
 // those a brute-force search finds, in 1D, 2D and 3D, for clustered and degenerate clouds and
-// for queries outside the cloud; each particle is visited once, in a fixed order.
+// for queries outside the cloud; each particle is visited once, in a fixed order; a list
+// rebuilt in place bins as a new one does.
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
@@ -126,5 +127,32 @@ TEST(CellList, RejectsNonPositiveCellSize) {
     FAIL() << "expected ConfigError";
   } catch (const ConfigError& e) {
     EXPECT_THAT(e.what(), ::testing::HasSubstr("CellList: cell size must be positive"));
+  }
+}
+
+// A list rebuilt in place over a larger, a smaller, a clustered, a degenerate and an empty
+// cloud in turn bins each as a new list does: the same cell size and, at every query, the
+// same particles in the same order.
+TEST(CellList, RebuildBinsAsANewList) {
+  std::mt19937 rng(10);
+  Cloud<2> same;
+  for (int p = 0; p < 20; ++p) same.x[0].push_back(0.5), same.x[1].push_back(0.5);
+  const std::vector<Cloud<2>> clouds{random_cloud<2>(3000, false, rng), random_cloud<2>(200, false, rng),
+                                     random_cloud<2>(1000, true, rng), same, Cloud<2>{}};
+  CellList<2> rebuilt;
+  std::uniform_real_distribution<double> u(-0.2, 1.2);
+  for (const Cloud<2>& cloud : clouds) {
+    for (double cell : {0.05, 1e-5}) {
+      rebuilt.rebuild(cloud.view(), cell);
+      const CellList<2> fresh(cloud.view(), cell);
+      EXPECT_EQ(rebuilt.cell_size(), fresh.cell_size());
+      for (int q = 0; q < 100; ++q) {
+        const Vec<2> y{u(rng), u(rng)};
+        std::vector<std::size_t> a, b;
+        rebuilt.for_each_near(y, 0.1, [&](std::size_t p) { a.push_back(p); });
+        fresh.for_each_near(y, 0.1, [&](std::size_t p) { b.push_back(p); });
+        ASSERT_EQ(a, b) << "cloud of " << cloud.x[0].size() << ", query " << q;
+      }
+    }
   }
 }

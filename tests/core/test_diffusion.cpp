@@ -3,7 +3,8 @@
 // by random walk (within 3 standard errors) and by PSE (within 1 %, better with eps / h); the
 // PSE profile converges; the ledger closes with walls and periodic axes; 1 and 2 threads give
 // the same bits; the random walk does not depend on the order of the store; PSE with D = 0
-// changes nothing and conserves the total to round-off.
+// changes nothing and conserves the total to round-off, and gives the same bits with a reused
+// workspace.
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <omp.h>
@@ -13,6 +14,7 @@
 #include <cstdio>
 #include <numeric>
 #include <random>
+#include <tuple>
 #include <vector>
 
 #include "partrans/core/analytic_flows.hpp"
@@ -393,6 +395,28 @@ TEST(Pse, ConservesTheTotalOnAnIrregularCloud) {
                 (ps.weight[p] - before.weight[p]) / std::exp(ps.log_volume[p]), 1e-12);
   }
   EXPECT_GT(moved, 1e-3);  // the exchange did something
+}
+
+// One workspace reused over stores that shrink and grow: every exchange gives the bits of one
+// with scratch space of its own (the cell list is rebuilt over each store).
+TEST(Pse, ReusedWorkspaceGivesTheSameBits) {
+  std::mt19937 rng(12);
+  std::uniform_real_distribution<double> vol(0.5, 2.0);
+  const double h = 0.04;
+  PseWorkspace<3> work;
+  for (auto [count, lo, hi] : {std::tuple{8000, 0.0, 1.0}, {2000, 0.2, 0.9}, {12000, 0.1, 1.0}}) {
+    std::uniform_real_distribution<double> u(lo, hi);
+    ParticleStore<3> ps;
+    for (int i = 0; i < count; ++i)
+      ps.add({u(rng), u(rng), u(rng)}, vol(rng) * h * h * h, 1 + std::sin(6 * u(rng)));
+    ParticleStore<3> fresh = ps, reused = ps;
+    const double dt = 0.05 * h * h / 1e-3;
+    const double c1 = pse_exchange<3>(fresh, unit_box<3>(), {true, false, false}, 1e-3, h, dt);
+    const double c2 = pse_exchange<3>(reused, unit_box<3>(), {true, false, false}, 1e-3, h, dt, work);
+    expect_same_bits(fresh, reused);
+    EXPECT_EQ(c1, c2);
+    EXPECT_NE(fresh.weight, ps.weight);
+  }
 }
 
 TEST(Diffusion, RejectsBadOptionsWithAMessage) {

@@ -1,8 +1,9 @@
 // Remeshing (remesh.hpp): mass, centre of mass and second moments kept to round-off in 2D and
 // 3D; particles on the lattice come back unchanged; zero-weight particles leave zero-weight
 // nodes; nodes beyond a wall are dropped and their mass returned, so the transport ledger
-// closes; periodic axes wrap; the same bits at 1 and 2 threads; remeshed transport in a
-// divergent field keeps the ledger closed; a remeshed solid-body rotation brings the hill back.
+// closes; periodic axes wrap; the same bits at 1 and 2 threads, and with a reused workspace;
+// remeshed transport in a divergent field keeps the ledger closed; a remeshed solid-body
+// rotation brings the hill back.
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <omp.h>
@@ -13,6 +14,7 @@
 #include <numbers>
 #include <numeric>
 #include <random>
+#include <tuple>
 
 #include "partrans/core/analytic_flows.hpp"
 #include "partrans/core/grid.hpp"
@@ -310,6 +312,31 @@ TEST(Remesh, SameBitsAtOneAndTwoThreadsAndOrderIndependent) {
   for (int a = 0; a < 3; ++a) EXPECT_EQ(three.position[a], one.position[a]);
   for (std::size_t p = 0; p < one.size(); ++p) ASSERT_NEAR(three.weight[p], one.weight[p], 1e-14);
   EXPECT_NEAR(c3, c1, 1e-14 * compensated_total(cloud.weight));
+}
+
+// One workspace reused over clouds that grow, shrink, and touch no node at all: every call gives
+// the bits of a remesh with scratch space of its own (stale entries of the workspace and of the
+// spare store it swaps in do not leak into the result), and next_id carries over.
+TEST(Remesh, ReusedWorkspaceGivesTheSameBits) {
+  std::mt19937 rng(44);
+  const Lattice<3> lattice = make_lattice<3>(unit_box<3>(), 0.05, {false, true, false});
+  RemeshWorkspace<3> work;
+  for (auto [count, lo, hi] : {std::tuple{8000, -0.05, 1.05}, {20000, 0.2, 0.9}, {500, 0.4, 0.5}, {300, 2.0, 3.0}}) {
+    ParticleStore<3> cloud = random_cloud<3>(std::size_t(count), lo, hi, rng);
+    cloud.next_id += 1000;  // a gap, as removal leaves
+    ParticleStore<3> fresh = cloud, reused = cloud;
+    const double c1 = remesh(fresh, lattice);
+    const double c2 = remesh(reused, lattice, work);
+    for (int a = 0; a < 3; ++a) EXPECT_EQ(fresh.position[a], reused.position[a]);
+    EXPECT_EQ(fresh.nominal_volume, reused.nominal_volume);
+    EXPECT_EQ(fresh.log_volume, reused.log_volume);
+    EXPECT_EQ(fresh.concentration, reused.concentration);
+    EXPECT_EQ(fresh.weight, reused.weight);
+    EXPECT_EQ(fresh.id, reused.id);
+    EXPECT_EQ(fresh.next_id, reused.next_id);
+    EXPECT_EQ(c1, c2);
+    EXPECT_EQ(reused.empty(), lo > 1.5) << count;  // the last cloud lies beyond every wall
+  }
 }
 
 // Divergent field u = alpha (x - c) with remeshing every 5 steps, plain and relax: the

@@ -2,8 +2,8 @@
 // inflow, outflow and relaxation, in 2D and 3D; inflow follows the flux over long runs; a
 // Gaussian hill comes back after one turn of solid-body rotation (docs/method.md §6, case 1); periodic
 // axes conserve mass; the step report; the same bits at 1 and 2 threads; sorting by cell
-// changes the order of the particles only; a step allocates nothing (counted by replacing
-// operator new in this program).
+// changes the order of the particles only; a step allocates nothing, also one that remeshes
+// or diffuses by PSE (counted by replacing operator new in this program).
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <omp.h>
@@ -411,4 +411,47 @@ TEST(Transport, StepsDoNotAllocate) {
   for (int k = 1; k < 4; ++k) rk4.step_staged(c.field, ps, k * dt, dt);
   counting = false;
   EXPECT_EQ(allocations.load(), 0u);
+}
+
+// Steps that remesh and steps with PSE diffusion allocate nothing either, once warmed up: the
+// remeshing gather and its spare store, PSE's arrays and its cell list are kept between steps.
+// Uniform flow in a fully periodic box seeded over the whole lattice: every node receives
+// weight at each remeshing, so the particle count stays the lattice's, and the bounding box of
+// the particles (which sizes the cell list) stays 1 - h wide.
+TEST(Transport, RemeshingAndPseStepsDoNotAllocate) {
+  const Box<2> box{{0, 0}, {1, 1}};
+  const UniformFlow<2> f(box, {0.8, 0.3}, {true, true});
+  const double h = 0.02, dt = 0.01;
+  ParticleStore<2> ps;
+  seed_lattice<2>(ps, box, h, [](const Vec<2>& x) { return std::sin(6 * x[0]) * std::cos(4 * x[1]) + 2; });
+  TransportOptions remeshed;
+  remeshed.remesh_every = 1;
+  remeshed.remesh_spacing = h;
+  TransportOptions pse;
+  pse.diffusion = DiffusionMethod::pse;
+  pse.diffusivity = 1e-3;
+  pse.pse_epsilon = 1.5 * h;
+  TransportOptions both = pse;  // with relaxation and sorting, remeshing every other step
+  both.method = Method::rsf_relax;
+  both.relax_factor = 0.5;
+  both.remesh_every = 2;
+  both.remesh_spacing = h;
+  both.sort_every = 3;
+  both.sort_spacing = 2 * h;
+  for (const TransportOptions& opt : {remeshed, pse, both}) {
+    Transport<2> tr(f, ps, opt);
+    int n = 0;
+    allocations = 0;
+    counting = true;
+    for (; n < 4; ++n) tr.step(n * dt, dt);  // scratch space and the spare store are allocated here
+    counting = false;
+    EXPECT_GT(allocations.load(), 0u);
+    allocations = 0;
+    counting = true;
+    for (; n < 10; ++n) tr.step(n * dt, dt);
+    counting = false;
+    EXPECT_EQ(allocations.load(), 0u) << "remesh_every " << opt.remesh_every << ", diffusion " << int(opt.diffusion);
+    EXPECT_EQ(tr.particles().size(), ps.size());
+    EXPECT_LE(std::abs(tr.ledger().residual()), 1e-12 * tr.ledger().scale());
+  }
 }

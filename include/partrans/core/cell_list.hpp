@@ -19,8 +19,15 @@ class CellList {
 public:
   /// Bins `points` into cubic cells of side at least `cell_size` (> 0). The cells may be
   /// enlarged so that there are no more of them than about 8 per point.
-  CellList(ConstPoints<D> points, double cell_size) : points_(points) {
+  CellList(ConstPoints<D> points, double cell_size) { rebuild(points, cell_size); }
+  /// An empty list (queries visit nothing) to be filled by `rebuild`.
+  CellList() = default;
+
+  /// Bins `points` as the constructor does, in the arrays of the previous binning: no
+  /// allocation once the point and cell counts stop growing.
+  void rebuild(ConstPoints<D> points, double cell_size) {
     PARTRANS_REQUIRE(cell_size > 0, ConfigError, "CellList: cell size must be positive");
+    points_ = points;
     const std::size_t n = points.size;
     for (int a = 0; a < D; ++a) {
       lower_[a] = 0;
@@ -45,15 +52,18 @@ public:
     std::size_t cells = 1;
     for (int a = 0; a < D; ++a) cells *= count_[a];
     start_.assign(cells + 1, 0);
-    std::vector<std::size_t> cell_of(n);
+    cell_of_.resize(n);
     for (std::size_t p = 0; p < n; ++p) {
-      cell_of[p] = cell_index(p);
-      ++start_[cell_of[p] + 1];
+      cell_of_[p] = cell_index(p);
+      ++start_[cell_of_[p] + 1];
     }
     for (std::size_t c = 0; c < cells; ++c) start_[c + 1] += start_[c];
     order_.resize(n);
-    std::vector<std::size_t> fill(start_.begin(), start_.end() - 1);
-    for (std::size_t p = 0; p < n; ++p) order_[fill[cell_of[p]]++] = p;  // stable
+    // Stable counting sort with start_[c] as the fill pointer of cell c (no copy of start_):
+    // it ends at the start of cell c + 1, so shifting by one restores the starts.
+    for (std::size_t p = 0; p < n; ++p) order_[start_[cell_of_[p]]++] = p;
+    for (std::size_t c = cells; c-- > 1;) start_[c] = start_[c - 1];
+    start_[0] = 0;
   }
 
   /// Calls f(p) for every particle p in the cells that intersect the cube of half-width
@@ -101,6 +111,7 @@ private:
   double cell_ = 1;
   std::array<std::size_t, D> count_{};
   std::vector<std::size_t> start_, order_;
+  std::vector<std::size_t> cell_of_;  // cell of each point, kept for the next rebuild's capacity
 };
 
 }  // namespace partrans

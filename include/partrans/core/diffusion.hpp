@@ -86,6 +86,13 @@ struct PseKernel {
   }
 };
 
+/// Scratch space of pse_exchange, kept by the caller between calls so that they reuse it.
+template <int D>
+struct PseWorkspace {
+  std::vector<double> volume, sum, rate;  // V_p, the exchange sum and the stability rate of p
+  CellList<D> cells;
+};
+
 namespace detail {
 
 /// SplitMix64 (Steele, Lea & Flood 2014): a bijective mixer of 64-bit words.
@@ -187,10 +194,12 @@ void random_walk(ParticleStore<D>& particles, const Box<D>& domain,
 /// set the sum is below int eta = 4, so D dt / eps^2 <= 1/4 always passes.
 /// Periodic axes must be at least twice the support R eps long. Returns the total change of
 /// the weights (round-off), as a compensated sum.
+/// Scratch space is taken from `work`: once the particle count (and the number of cells over
+/// their bounding box) stops growing, a call allocates nothing.
 template <int D>
 double pse_exchange(ParticleStore<D>& particles, const Box<D>& domain,
                     const std::type_identity_t<std::array<bool, D>>& periodic, double diffusivity, double epsilon,
-                    double dt) {
+                    double dt, PseWorkspace<D>& work) {
   PARTRANS_REQUIRE(diffusivity >= 0 && std::isfinite(diffusivity), ConfigError,
                    fmt::format("pse: diffusivity must be finite and >= 0, got {}", diffusivity));
   PARTRANS_REQUIRE(epsilon > 0 && std::isfinite(epsilon), ConfigError,
@@ -204,9 +213,13 @@ double pse_exchange(ParticleStore<D>& particles, const Box<D>& domain,
                                  axis_name(a), domain.extent(a), radius));
   if (diffusivity == 0 || dt == 0 || particles.empty()) return 0;
   const std::size_t np = particles.size();
-  std::vector<double> volume(np), sum(np), rate(np);
+  auto& volume = work.volume;
+  auto& sum = work.sum;
+  auto& rate = work.rate;
+  volume.resize(np), sum.resize(np), rate.resize(np);  // every entry is written before it is read
   for (std::size_t p = 0; p < np; ++p) volume[p] = std::exp(particles.log_volume[p]);
-  const CellList<D> cells(particles.positions(), 0.5 * radius);
+  work.cells.rebuild(particles.positions(), 0.5 * radius);
+  const CellList<D>& cells = work.cells;
   const auto n = static_cast<std::ptrdiff_t>(np);
 #pragma omp parallel for schedule(dynamic, 256)
   for (std::ptrdiff_t i = 0; i < n; ++i) {
@@ -266,22 +279,41 @@ double pse_exchange(ParticleStore<D>& particles, const Box<D>& domain,
   return change.value();
 }
 
+/// pse_exchange with scratch space of its own, allocated for this call.
+template <int D>
+double pse_exchange(ParticleStore<D>& particles, const Box<D>& domain,
+                    const std::type_identity_t<std::array<bool, D>>& periodic, double diffusivity, double epsilon,
+                    double dt) {
+  PseWorkspace<D> work;
+  return pse_exchange<D>(particles, domain, periodic, diffusivity, epsilon, dt, work);
+}
+
 /// One diffusion step of length dt with `options` (nothing for DiffusionMethod::none). `step`
 /// is the step counter the random walk's normals are drawn for. Returns the total change of
-/// the weights: 0 for the random walk, the round-off of the exchange for PSE.
+/// the weights: 0 for the random walk, the round-off of the exchange for PSE. PSE takes its
+/// scratch space from `work`.
 template <int D>
 double diffuse(ParticleStore<D>& particles, const Box<D>& domain,
                const std::type_identity_t<std::array<bool, D>>& periodic, const DiffusionOptions& options, double dt,
-               std::uint64_t step) {
+               std::uint64_t step, PseWorkspace<D>& work) {
   switch (options.method) {
     case DiffusionMethod::none: return 0;
     case DiffusionMethod::random_walk:
       random_walk<D>(particles, domain, periodic, options.diffusivity, dt, options.seed, step);
       return 0;
     case DiffusionMethod::pse:
-      return pse_exchange<D>(particles, domain, periodic, options.diffusivity, options.epsilon, dt);
+      return pse_exchange<D>(particles, domain, periodic, options.diffusivity, options.epsilon, dt, work);
   }
   throw ConfigError("diffuse: unknown diffusion method");
+}
+
+/// diffuse with scratch space of its own for PSE, allocated for this call.
+template <int D>
+double diffuse(ParticleStore<D>& particles, const Box<D>& domain,
+               const std::type_identity_t<std::array<bool, D>>& periodic, const DiffusionOptions& options, double dt,
+               std::uint64_t step) {
+  PseWorkspace<D> work;
+  return diffuse<D>(particles, domain, periodic, options, dt, step, work);
 }
 
 }  // namespace partrans

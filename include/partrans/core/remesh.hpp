@@ -13,6 +13,7 @@
 #include <cstdint>
 #include <limits>
 #include <type_traits>
+#include <utility>
 #include <vector>
 
 #include <fmt/format.h>
@@ -115,7 +116,32 @@ std::int64_t lattice_index(const Lattice<D>& lattice, int axis, std::int64_t i) 
   return i >= 0 && i < n ? i : -1;
 }
 
+/// Empties every array of `ps`, keeping their capacity (next_id is left as it is).
+template <int D>
+void clear_arrays(ParticleStore<D>& ps) {
+  // a member added to ParticleStore must be cleared here too (and carried by remesh)
+  static_assert(sizeof(ParticleStore<D>) == (D + 5) * sizeof(std::vector<double>) + sizeof(std::uint64_t));
+  for (auto& x : ps.position) x.clear();
+  ps.nominal_volume.clear();
+  ps.log_volume.clear();
+  ps.concentration.clear();
+  ps.weight.clear();
+  ps.id.clear();
+}
+
 }  // namespace detail
+
+/// Scratch space of remesh, kept by the caller between calls so that they reuse it: the
+/// gather's arrays, and `spare`, the store the new particles are written into, which is then
+/// swapped with the caller's (so the old particles' arrays receive the next remeshing).
+template <int D>
+struct RemeshWorkspace {
+  std::vector<std::int64_t> bucket;
+  std::vector<std::size_t> start, order, fill;
+  std::vector<double> mass;
+  std::vector<char> touched;
+  ParticleStore<D> spare;
+};
 
 /// Replaces `particles` by one particle per lattice node that received a nonzero M4' kernel
 /// weight from some particle (also when the weights brought there sum to zero: a c = 0
@@ -134,10 +160,12 @@ std::int64_t lattice_index(const Lattice<D>& lattice, int axis, std::int64_t i) 
 /// order), without atomics; the result is the same bits at any thread count. Reordering the
 /// particles changes it by round-off only.
 ///
-/// Memory: a dense array of doubles over the bounding box of the touched nodes.
+/// Memory: a dense array of doubles over the bounding box of the touched nodes. The scratch
+/// space and the new store are taken from `work`: once the particle count and that bounding
+/// box stop growing, a call allocates nothing.
 /// Throws InputError if a position is not finite, ConfigError for an empty lattice.
 template <int D>
-double remesh(ParticleStore<D>& particles, const Lattice<D>& lattice) {
+double remesh(ParticleStore<D>& particles, const Lattice<D>& lattice, RemeshWorkspace<D>& work) {
   for (int a = 0; a < D; ++a) {
     PARTRANS_REQUIRE(lattice.shape[a] > 0, ConfigError,
                      fmt::format("remesh: lattice has no cells along {}", axis_name(a)));
@@ -154,7 +182,8 @@ double remesh(ParticleStore<D>& particles, const Lattice<D>& lattice) {
   // stencil starts: wrapped into [0, n) on a periodic axis, in [-4, n + 1] between walls
   const std::int64_t bucket_offset = lattice.periodic[slow] ? 0 : 4;
   const std::int64_t buckets = lattice.periodic[slow] ? shape_slow : shape_slow + 6;
-  std::vector<std::int64_t> bucket(n, -1);
+  auto& bucket = work.bucket;
+  bucket.assign(n, -1);
   std::int64_t lo[D], hi[D];
   for (int a = 0; a < D; ++a) lo[a] = std::numeric_limits<std::int64_t>::max(), hi[a] = -1;
   std::ptrdiff_t bad = np;  // first particle with a non-finite position
@@ -200,21 +229,25 @@ double remesh(ParticleStore<D>& particles, const Lattice<D>& lattice) {
   CompensatedSum change;
   for (std::size_t p = 0; p < n; ++p) change.add(-particles.weight[p]);
 
-  ParticleStore<D> out;
+  ParticleStore<D>& out = work.spare;
+  detail::clear_arrays(out);
   out.next_id = particles.next_id;
   if (hi[0] < 0) {  // no particle touches a node in the domain
-    particles = std::move(out);
+    std::swap(particles, out);
     return change.value();
   }
 
   // 2. Particles listed by bucket, in store order inside a bucket (stable counting sort).
-  std::vector<std::size_t> start(static_cast<std::size_t>(buckets) + 1, 0);
+  auto& start = work.start;
+  start.assign(static_cast<std::size_t>(buckets) + 1, 0);
   for (std::size_t p = 0; p < n; ++p)
     if (bucket[p] >= 0) ++start[static_cast<std::size_t>(bucket[p]) + 1];
   for (std::size_t b = 0; b < static_cast<std::size_t>(buckets); ++b) start[b + 1] += start[b];
-  std::vector<std::size_t> order(start.back());
+  auto& order = work.order;
+  order.resize(start.back());  // every entry is written below
   {
-    std::vector<std::size_t> fill(start.begin(), start.end() - 1);
+    auto& fill = work.fill;
+    fill.assign(start.begin(), start.end() - 1);
     for (std::size_t p = 0; p < n; ++p)
       if (bucket[p] >= 0) order[fill[static_cast<std::size_t>(bucket[p])]++] = p;
   }
@@ -227,8 +260,10 @@ double remesh(ParticleStore<D>& particles, const Lattice<D>& lattice) {
     stride[a] = cells;
     cells *= extent[a];
   }
-  std::vector<double> mass(cells, 0.0);
-  std::vector<char> touched(cells, 0);
+  auto& mass = work.mass;
+  auto& touched = work.touched;
+  mass.assign(cells, 0.0);
+  touched.assign(cells, 0);
   constexpr int combos = 1 << (2 * (D - 1));  // 4^(D-1) nodes of a plane's stencil
   const std::int64_t k_lo = lo[slow], k_hi = hi[slow];
 #pragma omp parallel for schedule(dynamic, 1)
@@ -293,8 +328,15 @@ double remesh(ParticleStore<D>& particles, const Lattice<D>& lattice) {
     out.id.push_back(out.next_id++);
     change.add(mass[cell]);
   }
-  particles = std::move(out);
+  std::swap(particles, out);
   return change.value();
+}
+
+/// remesh with scratch space and a new store of its own, allocated for this call.
+template <int D>
+double remesh(ParticleStore<D>& particles, const Lattice<D>& lattice) {
+  RemeshWorkspace<D> work;
+  return remesh<D>(particles, lattice, work);
 }
 
 }  // namespace partrans

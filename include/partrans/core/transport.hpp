@@ -96,8 +96,10 @@ public:
   /// axes; PSE: weights and c_p, by one explicit Euler step), relaxation, then (every
   /// remesh_every-th step) remeshing, then inflow. Diffusion books nothing in the ledger: the
   /// random walk keeps every particle and its weight, PSE conserves the total to round-off.
-  /// Without remeshing and PSE a step allocates nothing once the particle count stops
-  /// growing: every scratch array is kept here or in the integrator and sorter.
+  /// A step allocates nothing once the particle count stops growing (and, with remeshing or
+  /// PSE, the bounding box of the particles with it): every scratch array, the cell list of
+  /// PSE and the spare store remeshing writes into are kept here or in the integrator and
+  /// sorter.
   StepReport step(double t, double dt) {
     StepReport report;
     ++steps_;
@@ -107,10 +109,10 @@ public:
     if (options_.diffusion != DiffusionMethod::none)
       diffuse(particles_, field_.domain(), field_.periodic(),
               DiffusionOptions{options_.diffusion, options_.diffusivity, options_.diffusion_seed, options_.pse_epsilon},
-              dt, steps_);
+              dt, steps_, pse_work_);
     if (uses_relax(options_.method)) ledger_.relax.add(relax_weights(particles_, options_.relax_factor));
     if (lattice_ && steps_ % options_.remesh_every == 0) {
-      ledger_.remesh.add(remesh(particles_, *lattice_));
+      ledger_.remesh.add(remesh(particles_, *lattice_, remesh_work_));
       report.remeshed = true;
     }
     if (inflow_) {
@@ -166,6 +168,8 @@ private:
   std::optional<Inflow<D>> inflow_;
   MassLedger ledger_;
   std::vector<char> keep_;
+  PseWorkspace<D> pse_work_;
+  RemeshWorkspace<D> remesh_work_;
   std::optional<Lattice<D>> lattice_;
   std::optional<ParticleSorter<D>> sorter_;
   std::size_t steps_ = 0;
