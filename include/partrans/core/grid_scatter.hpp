@@ -83,7 +83,7 @@ void scatter_to_grid(const ParticleStore<D>& particles, const Grid<D>& grid, dou
   std::array<std::size_t, D> shape{}, tile{}, tiles{};
   for (int d = 0; d < D; ++d) {
     shape[d] = grid.shape(d);
-    tile[d] = std::max<std::size_t>(detail::most_nodes_within(grid.axis(d), 2 * reach), 8);
+    tile[d] = std::max<std::size_t>(detail::most_nodes_within(grid.axis(d), 2 * reach), 4);
     tiles[d] = (shape[d] + tile[d] - 1) / tile[d];
   }
   std::size_t tile_count = 1;
@@ -214,23 +214,28 @@ void scatter_to_grid(const ParticleStore<D>& particles, const Grid<D>& grid, dou
     }
   };
 
-  // Colour sweeps: tiles whose index parities equal the colour's bits.
+  // Colour sweeps: tiles whose index parities equal the colour's bits. Inside a sweep the
+  // tiles are independent, so their order changes no value: the busiest go first, which
+  // balances the threads when the particles crowd into a few tiles (a jet, a plume).
+  std::vector<std::size_t> sweep;
+  sweep.reserve(tile_count / 2 + 1);
+  auto entries_in = [&](std::size_t t) { return start[(t + 1) * std::size_t(chunks)] - start[t * std::size_t(chunks)]; };
   for (int colour = 0; colour < (1 << D); ++colour) {
-    std::array<std::size_t, D> count{};
-    std::size_t in_colour = 1;
-    for (int d = 0; d < D; ++d) {
-      const std::size_t parity = (colour >> d) & 1;
-      count[d] = tiles[d] > parity ? (tiles[d] - parity + 1) / 2 : 0;
-      in_colour *= count[d];
-    }
-#pragma omp parallel for schedule(dynamic, 1)
-    for (std::ptrdiff_t m = 0; m < static_cast<std::ptrdiff_t>(in_colour); ++m) {
-      std::size_t rest = static_cast<std::size_t>(m), t = 0, stride = 1;
+    sweep.clear();
+    for (std::size_t t = 0; t < tile_count; ++t) {
+      std::size_t rest = t;
+      bool in_colour = true;
       for (int d = 0; d < D; ++d) {
-        t += (2 * (rest % count[d]) + ((colour >> d) & 1)) * stride;
-        rest /= count[d];
-        stride *= tiles[d];
+        in_colour = in_colour && (rest % tiles[d]) % 2 == std::size_t((colour >> d) & 1);
+        rest /= tiles[d];
       }
+      if (in_colour && entries_in(t) > 0) sweep.push_back(t);
+    }
+    std::stable_sort(sweep.begin(), sweep.end(),
+                     [&](std::size_t l, std::size_t r) { return entries_in(l) > entries_in(r); });
+#pragma omp parallel for schedule(dynamic, 1)
+    for (std::ptrdiff_t m = 0; m < static_cast<std::ptrdiff_t>(sweep.size()); ++m) {
+      const std::size_t t = sweep[static_cast<std::size_t>(m)];
       const std::size_t begin = start[t * std::size_t(chunks)], end = start[(t + 1) * std::size_t(chunks)];
       for (std::size_t k = begin; k < end; ++k) deposit(entries[k]);
     }
