@@ -66,15 +66,16 @@ def rk4_flops_per_particle_step():
     return 4 * trilinear_evaluation_flops() + 3 * 3 * 2 + 4 * 4 * 2 + 4 * 2
 
 
-# One kernel evaluation in the reconstruction's gather loop, for a particle within the support:
-# dx (3), |dx|^2 (5), sqrt (1), q = r / eps (1), the profile (M4 about 6, Wendland C2 about 7;
-# counted as 6), eps^-3 times the normalisation (3), the two accumulations num += a w, den += b w
-# (4). Its operands (3 coordinates, the weight and the volume, the cell list's index: 6 x 8 bytes)
-# come from cache: the particles of neighbouring nodes overlap, so the reconstruction is bound
-# by the arithmetic and the neighbour loop, not by memory bandwidth, and no share of STREAM is
-# given for it.
-FLOPS_PER_KERNEL_EVAL = 3 + 5 + 1 + 1 + 6 + 3 + 4
-BYTES_PER_KERNEL_EVAL = 6 * 8
+# One kernel evaluation in the scatter's row loop (grid_scatter.hpp), counted per candidate
+# (every node of a computed row, inside the support or not, since the loop is vectorised):
+# dx (1), |dx|^2 = (dx^2 + dy^2) + dz^2 (3), sqrt (1), q = r / eps (1), the M4 profile with
+# both pieces evaluated (11; Wendland C2 8, counted as 11), the scale (1), a w and b w (2),
+# the two accumulations (2). Its operands are the node's x coordinate and its two sums, read
+# and written (8 + 2 x 16 bytes), from cache: a particle's rows are contiguous and its
+# neighbours in store order reuse them, so the reconstruction is bound by the arithmetic, not by
+# memory bandwidth, and no share of STREAM is given for it.
+FLOPS_PER_KERNEL_EVAL = 1 + 3 + 1 + 1 + 11 + 1 + 2 + 2
+BYTES_PER_KERNEL_EVAL = 8 + 2 * 16
 
 # Arguments of benchmarks registered without ArgNames, by family prefix: bench_advection.cpp's
 # convention (particles per axis, threads, grid nodes per axis).
@@ -288,7 +289,8 @@ def bench_figures(entries, m):
             figures.append(figure("reconstruction.s_per_reconstruction", e["s_per_iteration"], "s", m, **params))
             figures.append(figure("reconstruction.kernel_evals_per_s", q["kernel_evals_per_s"], "kernel evaluations/s",
                                   m, **params))
-            figures.append(figure("reconstruction.flops_per_s", q["kernel_evals_per_s"] * FLOPS_PER_KERNEL_EVAL,
+            candidates_per_s = q["kernel_evals_per_s"] * (q.get("candidates") or 0) / (q.get("kernel_evals") or 1)
+            figures.append(figure("reconstruction.flops_per_s", candidates_per_s * FLOPS_PER_KERNEL_EVAL,
                                   "flop/s", m, **params))
         elif fam.startswith("StreamTriad"):
             params = {**common, "array_bytes": q.get("array_bytes"), "arrays": 3}
