@@ -7,6 +7,7 @@
 
 #include <cmath>
 #include <numbers>
+#include <type_traits>
 
 #include "partrans/core/analytic_flows.hpp"
 #include "partrans/core/grid_field.hpp"
@@ -252,4 +253,37 @@ TEST(Integrator, FusedStepGivesTheBitsOfTheBatchedStages) {
       EXPECT_EQ(fused.log_volume, staged.log_volume) << f->describe() << ", order " << order_of(scheme);
       EXPECT_EQ(fallback.log_volume, staged.log_volume) << f->describe() << ", order " << order_of(scheme);
     }
+}
+
+TEST(Integrator, LanesOfAUniformGridGiveTheBitsOfTheBatchedStagesIn1DAnd2D) {
+  // The uniform-grid step computes eight points per block in vector lanes (grid_field.hpp);
+  // in 2D (periodic on both axes, two snapshots in time) and 1D it must give the bits of the
+  // batched stages, for a particle count that leaves a partial block.
+  const Swirl swirl(2);
+  const Grid<2> g2 = Grid<2>::uniform(swirl.domain(), {17, 13});
+  const GridVelocityField<2> periodic(g2, sample_on_grid<2>(swirl, g2, {0.0, 0.3}), Interpolation::linear,
+                                      {true, true});
+  const GridVelocityField<2, float> walls(g2, sample_on_grid<2>(swirl, g2, {0.0}), Interpolation::linear);
+  ParticleStore<2> start2;
+  for (int k = 0; k < 203; ++k)
+    start2.add({-0.1 + 1.2 * std::fmod(k * 0.618034, 1.0), -0.1 + 1.2 * std::fmod(k * 0.41421, 1.0)}, 1e-3, 1);
+  const LinearExpansion<1> expansion(Box<1>{{-1}, {2}}, {0.3}, 0.7);
+  const Grid<1> g1 = Grid<1>::uniform(expansion.domain(), {23});
+  const GridVelocityField<1> line(g1, sample_on_grid<1>(expansion, g1, {0.0}), Interpolation::linear);
+  ParticleStore<1> start1;
+  for (int k = 0; k < 13; ++k) start1.add({-1.2 + 3.4 * std::fmod(k * 0.618034, 1.0)}, 1e-2, 1);
+  auto check = [](const auto& field, const auto& start, auto dimension) {
+    constexpr int D = decltype(dimension)::value;
+    auto fused = start, staged = start;
+    Integrator<D> a(TimeScheme::rk4), b(TimeScheme::rk4);
+    for (int n = 0; n < 5; ++n) {
+      a.step(field, fused, n * 0.07, 0.07);
+      b.step_staged(field, staged, n * 0.07, 0.07);
+    }
+    for (int d = 0; d < D; ++d) EXPECT_EQ(fused.position[d], staged.position[d]) << field.describe();
+    EXPECT_EQ(fused.log_volume, staged.log_volume) << field.describe();
+  };
+  check(periodic, start2, std::integral_constant<int, 2>{});
+  check(walls, start2, std::integral_constant<int, 2>{});
+  check(line, start1, std::integral_constant<int, 1>{});
 }

@@ -146,7 +146,12 @@ public:
   }
   bool advance(const RkTableau& scheme, double t, double dt, MutablePoints<D> x, double* log_volume) const override {
     if (!fused_linear()) return Base::advance(scheme, t, dt, x, log_volume);
-    this->advance_with([this](double ts) { return linear_evaluator(ts); }, scheme, t, dt, x, log_volume);
+    // float values: g++ 12 does not vectorise their gathered loads, and the lanes are then
+    // slower than the points one by one.
+    if (std::is_same_v<T, double> && grid_.is_uniform())
+      advance_in_lanes(scheme, t, dt, x, log_volume);
+    else
+      this->advance_with([this](double ts) { return linear_evaluator(ts); }, scheme, t, dt, x, log_volume);
     return true;
   }
 
@@ -192,6 +197,128 @@ private:
       }
     }
     return ts;
+  }
+
+  static constexpr int lanes = 8;  ///< points per block of advance_in_lanes
+  using LaneArray = std::array<double, lanes>;
+
+  /// advance_with(linear_evaluator) for a uniform grid, with the points of a block in the
+  /// lanes of arrays: every step of the evaluation is a short loop over the lanes that the
+  /// compiler vectorises (the node values by gathered loads), and each lane does the scalar
+  /// path's operations in its order, so the bits are the same (the tests compare them).
+  void advance_in_lanes(const RkTableau& s, double t, double dt, MutablePoints<D> x, double* log_volume) const {
+    const std::array<TimeSlice, 4> ts{slice(t + s.c[0] * dt), slice(t + s.c[1] * dt), slice(t + s.c[2] * dt),
+                                      slice(t + s.c[3] * dt)};
+    const auto n = static_cast<std::ptrdiff_t>(x.size);
+    const std::ptrdiff_t blocks = (n + lanes - 1) / lanes;
+#pragma omp parallel for schedule(static)
+    for (std::ptrdiff_t blk = 0; blk < blocks; ++blk) {
+      const std::ptrdiff_t p0 = blk * lanes, m = std::min<std::ptrdiff_t>(lanes, n - p0);
+      std::array<LaneArray, D> x0, k{}, acc{};
+      LaneArray kdiv, accdiv;
+      // Lanes past the end repeat the first point: computed, never stored.
+      for (int a = 0; a < D; ++a)
+        for (int q = 0; q < lanes; ++q) x0[a][q] = x.axis[a][p0 + (q < m ? q : 0)];
+      for (int st = 0; st < s.stages; ++st) {
+        const bool first = (st == 0);
+        const double h = dt * s.a[st], b = s.b[st];
+        std::array<LaneArray, D> xs;
+        for (int a = 0; a < D; ++a)
+          for (int q = 0; q < lanes; ++q) xs[a][q] = first ? x0[a][q] : x0[a][q] + h * k[a][q];
+        evaluate_lanes(ts[st], xs, k, kdiv);
+        for (int a = 0; a < D; ++a)
+          for (int q = 0; q < lanes; ++q) acc[a][q] = (first ? 0.0 : acc[a][q]) + b * k[a][q];
+        for (int q = 0; q < lanes; ++q) accdiv[q] = (first ? 0.0 : accdiv[q]) + b * kdiv[q];
+      }
+      for (std::ptrdiff_t q = 0; q < m; ++q) {
+        for (int a = 0; a < D; ++a) x.axis[a][p0 + q] = x0[a][q] + dt * acc[a][q];
+        log_volume[p0 + q] += dt * accdiv[q];
+      }
+    }
+  }
+
+  /// linear_evaluator's value and divergence at the points of the lanes (uniform grid).
+  void evaluate_lanes(const TimeSlice& ts, const std::array<LaneArray, D>& xs, std::array<LaneArray, D>& u,
+                      LaneArray& div) const {
+    // fused_linear_stencil along each axis, lane by lane.
+    std::array<std::array<std::size_t, lanes>, D> cell;
+    std::array<LaneArray, D> s1, inv;  // weights 1 - s1 and s1, derivative weights -inv and inv
+    for (int a = 0; a < D; ++a) {
+      const Axis& axis = grid_.axis(a);
+      const double* node = axis.nodes().data();
+      const double* inverse = inverse_spacing_[a].data();
+      const double lo = axis.first(), hi = axis.last(), period = hi - lo, no_wrap = no_wrap_below_[a];
+      const double spacing = axis.spacing();
+      const std::size_t last_cell = axis.size() - 2;
+      const bool wrap = periodic_[a];
+      for (int q = 0; q < lanes; ++q) {
+        double xq = xs[a][q];
+        if (wrap) {
+          const double d = xq - lo;
+          xq = (d > 0 && d < no_wrap) ? lo + d : lo + d - period * std::floor(d / period);
+        }
+        xq = std::clamp(xq, lo, hi);
+        const double sc = (xq - node[0]) / spacing;  // Axis::cell on a uniform axis
+        const std::size_t i = !(sc > 0) ? 0 : std::min(static_cast<std::size_t>(sc), last_cell);
+        cell[a][q] = i;
+        s1[a][q] = (xq - node[i]) / (node[i + 1] - node[i]);
+        inv[a][q] = inverse[i];
+      }
+    }
+    std::array<LaneArray, D> g;
+    sum_corners(snapshots_[ts.s0].values.data(), cell, s1, inv, u, g);
+    if (ts.w1 > 0) {
+      std::array<LaneArray, D> u1, g1;
+      sum_corners(snapshots_[ts.s0 + 1].values.data(), cell, s1, inv, u1, g1);
+      for (int c = 0; c < D; ++c)
+        for (int q = 0; q < lanes; ++q) u[c][q] += ts.w1 * (u1[c][q] - u[c][q]);
+      for (int c = 0; c < D; ++c)
+        for (int q = 0; q < lanes; ++q) g[c][q] += ts.w1 * (g1[c][q] - g[c][q]);
+    }
+    for (int q = 0; q < lanes; ++q) {
+      double d = 0;
+      for (int a = 0; a < D; ++a) d += g[a][q];
+      div[q] = d;
+    }
+  }
+
+  /// linear_value_and_diagonal in lanes: the same corner order and products.
+  void sum_corners(const T* values, const std::array<std::array<std::size_t, lanes>, D>& cell,
+                   const std::array<LaneArray, D>& s1, const std::array<LaneArray, D>& inv,
+                   std::array<LaneArray, D>& v, std::array<LaneArray, D>& g) const {
+    const std::size_t nx = grid_.shape(0);
+    const std::size_t ny = D > 1 ? grid_.shape(1) : 1;
+    constexpr int WY = D > 1 ? 2 : 1, WZ = D > 2 ? 2 : 1;
+    for (int c = 0; c < D; ++c) v[c].fill(0.0), g[c].fill(0.0);
+    for (int kk = 0; kk < WZ; ++kk) {
+      for (int j = 0; j < WY; ++j) {
+        for (int i = 0; i < 2; ++i) {
+          for (int q = 0; q < lanes; ++q) {
+            const double wz = D > 2 ? (kk == 0 ? 1 - s1[D > 2 ? 2 : 0][q] : s1[D > 2 ? 2 : 0][q]) : 1.0;
+            const double dwz = D > 2 ? (kk == 0 ? -inv[D > 2 ? 2 : 0][q] : inv[D > 2 ? 2 : 0][q]) : 0.0;
+            const std::size_t kz = D > 2 ? cell[D > 2 ? 2 : 0][q] + std::size_t(kk) : 0;
+            const double wy = D > 1 ? (j == 0 ? 1 - s1[D > 1 ? 1 : 0][q] : s1[D > 1 ? 1 : 0][q]) : 1.0;
+            const double dwy = D > 1 ? (j == 0 ? -inv[D > 1 ? 1 : 0][q] : inv[D > 1 ? 1 : 0][q]) : 0.0;
+            const std::size_t jy = D > 1 ? cell[D > 1 ? 1 : 0][q] + std::size_t(j) : 0;
+            const double wyz = wy * wz;
+            const double wx = i == 0 ? 1 - s1[0][q] : s1[0][q];
+            const double dwx = i == 0 ? -inv[0][q] : inv[0][q];
+            // Indexed loads (gathers) of the corner's components.
+            const std::size_t at = ((jy + ny * kz) * nx + cell[0][q] + std::size_t(i)) * D;
+            const double f0 = values[at];
+            const double f1 = D > 1 ? values[at + (D > 1 ? 1 : 0)] : 0.0;
+            const double f2 = D > 2 ? values[at + (D > 2 ? 2 : 0)] : 0.0;
+            const double w = wx * wyz;
+            v[0][q] += w * f0;
+            if constexpr (D > 1) v[1][q] += w * f1;
+            if constexpr (D > 2) v[2][q] += w * f2;
+            g[0][q] += (dwx * wyz) * f0;
+            if constexpr (D > 1) g[1][q] += (wx * dwy * wz) * f1;
+            if constexpr (D > 2) g[2][q] += (wx * wy * dwz) * f2;
+          }
+        }
+      }
+    }
   }
 
   bool fused_linear() const { return order_ == Interpolation::linear && valid_.empty(); }
