@@ -64,17 +64,17 @@ PairCount count_pairs(const ParticleStore<3>& particles, const Grid<3>& grid, do
   double candidates = 0, within = 0;
 #pragma omp parallel for schedule(dynamic, 4096) reduction(+ : candidates, within)
   for (std::ptrdiff_t p = 0; p < n; ++p) {
-    std::array<std::pair<std::ptrdiff_t, std::ptrdiff_t>, 3> box;
+    std::array<std::pair<std::ptrdiff_t, std::ptrdiff_t>, 3> nodes_in_reach;
     for (int a = 0; a < 3; ++a) {
       const double x = particles.position[a][p];
-      box[a] = detail::nodes_between(grid.axis(a), x - reach, x + reach);
+      nodes_in_reach[a] = detail::nodes_between(grid.axis(a), x - reach, x + reach);
     }
-    for (std::ptrdiff_t k = box[2].first; k <= box[2].second; ++k)
-      for (std::ptrdiff_t j = box[1].first; j <= box[1].second; ++j) {
+    for (std::ptrdiff_t k = nodes_in_reach[2].first; k <= nodes_in_reach[2].second; ++k)
+      for (std::ptrdiff_t j = nodes_in_reach[1].first; j <= nodes_in_reach[1].second; ++j) {
         const double d1 = grid.axis(1).node(std::size_t(j)) - particles.position[1][p];
         const double d2 = grid.axis(2).node(std::size_t(k)) - particles.position[2][p];
         if (d1 * d1 + d2 * d2 > reach * reach) continue;
-        for (std::ptrdiff_t i = box[0].first; i <= box[0].second; ++i) {
+        for (std::ptrdiff_t i = nodes_in_reach[0].first; i <= nodes_in_reach[0].second; ++i) {
           const Vec<3> dx{grid.axis(0).node(std::size_t(i)) - particles.position[0][p], d1, d2};
           candidates += 1;
           if (norm(dx) / eps < support) within += 1;  // the kernels' own test for a nonzero value

@@ -146,9 +146,7 @@ public:
   }
   bool advance(const RkTableau& scheme, double t, double dt, MutablePoints<D> x, double* log_volume) const override {
     if (!fused_linear()) return Base::advance(scheme, t, dt, x, log_volume);
-    // float values: g++ 12 does not vectorise their gathered loads, and the lanes are then
-    // slower than the points one by one.
-    if (std::is_same_v<T, double> && grid_.is_uniform())
+    if (grid_.is_uniform())
       advance_in_lanes(scheme, t, dt, x, log_volume);
     else
       this->advance_with([this](double ts) { return linear_evaluator(ts); }, scheme, t, dt, x, log_volume);
@@ -293,21 +291,27 @@ private:
     for (int kk = 0; kk < WZ; ++kk) {
       for (int j = 0; j < WY; ++j) {
         for (int i = 0; i < 2; ++i) {
+          // The corner's node index per lane, then its components by indexed loads.
+          std::array<std::size_t, lanes> at;
+          for (int q = 0; q < lanes; ++q) {
+            const std::size_t kz = D > 2 ? cell[D > 2 ? 2 : 0][q] + std::size_t(kk) : 0;
+            const std::size_t jy = D > 1 ? cell[D > 1 ? 1 : 0][q] + std::size_t(j) : 0;
+            at[q] = ((jy + ny * kz) * nx + cell[0][q] + std::size_t(i)) * D;
+          }
+          std::array<LaneArray, D> f;
+          for (int c = 0; c < D; ++c)
+            for (int q = 0; q < lanes; ++q) f[c][q] = static_cast<double>(values[at[q] + std::size_t(c)]);
           for (int q = 0; q < lanes; ++q) {
             const double wz = D > 2 ? (kk == 0 ? 1 - s1[D > 2 ? 2 : 0][q] : s1[D > 2 ? 2 : 0][q]) : 1.0;
             const double dwz = D > 2 ? (kk == 0 ? -inv[D > 2 ? 2 : 0][q] : inv[D > 2 ? 2 : 0][q]) : 0.0;
-            const std::size_t kz = D > 2 ? cell[D > 2 ? 2 : 0][q] + std::size_t(kk) : 0;
             const double wy = D > 1 ? (j == 0 ? 1 - s1[D > 1 ? 1 : 0][q] : s1[D > 1 ? 1 : 0][q]) : 1.0;
             const double dwy = D > 1 ? (j == 0 ? -inv[D > 1 ? 1 : 0][q] : inv[D > 1 ? 1 : 0][q]) : 0.0;
-            const std::size_t jy = D > 1 ? cell[D > 1 ? 1 : 0][q] + std::size_t(j) : 0;
             const double wyz = wy * wz;
             const double wx = i == 0 ? 1 - s1[0][q] : s1[0][q];
             const double dwx = i == 0 ? -inv[0][q] : inv[0][q];
-            // Indexed loads (gathers) of the corner's components.
-            const std::size_t at = ((jy + ny * kz) * nx + cell[0][q] + std::size_t(i)) * D;
-            const double f0 = values[at];
-            const double f1 = D > 1 ? values[at + (D > 1 ? 1 : 0)] : 0.0;
-            const double f2 = D > 2 ? values[at + (D > 2 ? 2 : 0)] : 0.0;
+            const double f0 = f[0][q];
+            const double f1 = D > 1 ? f[D > 1 ? 1 : 0][q] : 0.0;
+            const double f2 = D > 2 ? f[D > 2 ? 2 : 0][q] : 0.0;
             const double w = wx * wyz;
             v[0][q] += w * f0;
             if constexpr (D > 1) v[1][q] += w * f1;
