@@ -52,6 +52,9 @@ target_link_libraries(partrans_core INTERFACE fmt::fmt OpenMP::OpenMP_CXX)
 # instruction and a selection between computed values is a blend, which lets the compiler
 # vectorise the kernel loops. Neither option changes a computed value.
 target_compile_options(partrans_core INTERFACE $<$<COMPILE_LANGUAGE:CXX>:-fno-math-errno -fno-trapping-math>)
+# Built without AVX-512, GCC notes that the 64-byte vectors of lanes.hpp, passed by value,
+# have no register convention; they only pass between inline functions of one program.
+target_compile_options(partrans_core INTERFACE $<$<CXX_COMPILER_ID:GNU>:-Wno-psabi>)
 
 add_subdirectory(src/core)
 add_subdirectory(src/io)

@@ -1,9 +1,15 @@
 include(GoogleTest)
 
 # One executable per test file, linked with what the file tests.
+# SOURCE (default: NAME.cpp) builds a variant of another file's tests, with OPTIONS added to
+# its compile flags.
 function(partrans_test name)
-  cmake_parse_arguments(ARG "" "" "LIBS" ${ARGN})
-  add_executable(${name} ${name}.cpp)
+  cmake_parse_arguments(ARG "" "SOURCE" "LIBS;OPTIONS" ${ARGN})
+  if(NOT ARG_SOURCE)
+    set(ARG_SOURCE ${name}.cpp)
+  endif()
+  add_executable(${name} ${ARG_SOURCE})
+  target_compile_options(${name} PRIVATE ${ARG_OPTIONS})
   target_link_libraries(${name} PRIVATE ${ARG_LIBS} GTest::gtest_main partrans_warnings partrans_sanitizers)
   target_compile_definitions(${name} PRIVATE
     PARTRANS_SOURCE_DIR="${PROJECT_SOURCE_DIR}" PARTRANS_BINARY_DIR="${PROJECT_BINARY_DIR}")

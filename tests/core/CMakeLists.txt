@@ -27,3 +27,20 @@ partrans_test(test_invalid_data LIBS partrans_core GTest::gmock)
 partrans_test(test_diffusion LIBS partrans_core GTest::gmock)
 partrans_test(test_time_average LIBS partrans_core)
 partrans_test(test_steady_reference LIBS partrans_core)
+partrans_test(test_lanes LIBS partrans_core)
+
+# The lanes again at the other vector widths (lanes.hpp): 4 doubles with AVX2 and no AVX-512,
+# 2 with plain x86-64, where the build machine can run them. -march given last wins.
+if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64")
+  partrans_test(test_lanes_x86_64 SOURCE test_lanes.cpp LIBS partrans_core
+                OPTIONS -march=x86-64 -mtune=generic -DPARTRANS_EXPECTED_LANES=2)
+  include(CheckCXXSourceRuns)
+  set(CMAKE_REQUIRED_FLAGS -march=x86-64-v3)
+  check_cxx_source_runs("int main() { return __builtin_cpu_supports(\"avx2\") ? 0 : 1; }"
+                        PARTRANS_HOST_RUNS_X86_64_V3)
+  unset(CMAKE_REQUIRED_FLAGS)
+  if(PARTRANS_HOST_RUNS_X86_64_V3)
+    partrans_test(test_lanes_x86_64_v3 SOURCE test_lanes.cpp LIBS partrans_core
+                  OPTIONS -march=x86-64-v3 -mtune=generic -DPARTRANS_EXPECTED_LANES=4)
+  endif()
+endif()

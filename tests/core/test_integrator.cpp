@@ -256,7 +256,7 @@ TEST(Integrator, FusedStepGivesTheBitsOfTheBatchedStages) {
 }
 
 TEST(Integrator, LanesOfAUniformGridGiveTheBitsOfTheBatchedStagesIn1DAnd2D) {
-  // The uniform-grid step computes eight points per block in vector lanes (grid_field.hpp);
+  // The uniform-grid step computes a block of points in vector lanes (grid_field.hpp);
   // in 2D (periodic on both axes, two snapshots in time) and 1D it must give the bits of the
   // batched stages, for a particle count that leaves a partial block.
   const Swirl swirl(2);

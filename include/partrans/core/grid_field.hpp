@@ -15,6 +15,7 @@
 #include "partrans/core/error.hpp"
 #include "partrans/core/grid.hpp"
 #include "partrans/core/interpolation.hpp"
+#include "partrans/core/lanes.hpp"
 #include "partrans/core/velocity_field.hpp"
 
 namespace partrans {
@@ -197,128 +198,117 @@ private:
     return ts;
   }
 
-  static constexpr int lanes = 8;  ///< points per block of advance_in_lanes
-  using LaneArray = std::array<double, lanes>;
+  using Lane = lanes::Real;
+  using LaneIndex = lanes::Index;
 
   /// advance_with(linear_evaluator) for a uniform grid, with the points of a block in the
-  /// lanes of arrays: every step of the evaluation is a short loop over the lanes that the
-  /// compiler vectorises (the node values by gathered loads), and each lane does the scalar
-  /// path's operations in its order, so the bits are the same (the tests compare them).
+  /// lanes of vectors (lanes.hpp): each lane does the scalar path's operations in its order,
+  /// so the bits are the same (the tests compare them).
   void advance_in_lanes(const RkTableau& s, double t, double dt, MutablePoints<D> x, double* log_volume) const {
     const std::array<TimeSlice, 4> ts{slice(t + s.c[0] * dt), slice(t + s.c[1] * dt), slice(t + s.c[2] * dt),
                                       slice(t + s.c[3] * dt)};
     const auto n = static_cast<std::ptrdiff_t>(x.size);
-    const std::ptrdiff_t blocks = (n + lanes - 1) / lanes;
+    const std::ptrdiff_t blocks = (n + lanes::width - 1) / lanes::width;
 #pragma omp parallel for schedule(static)
     for (std::ptrdiff_t blk = 0; blk < blocks; ++blk) {
-      const std::ptrdiff_t p0 = blk * lanes, m = std::min<std::ptrdiff_t>(lanes, n - p0);
-      std::array<LaneArray, D> x0, k{}, acc{};
-      LaneArray kdiv, accdiv;
-      // Lanes past the end repeat the first point: computed, never stored.
-      for (int a = 0; a < D; ++a)
-        for (int q = 0; q < lanes; ++q) x0[a][q] = x.axis[a][p0 + (q < m ? q : 0)];
+      const std::ptrdiff_t p0 = blk * lanes::width, m = std::min<std::ptrdiff_t>(lanes::width, n - p0);
+      std::array<Lane, D> x0, k{}, acc{};
+      Lane kdiv{}, accdiv{};
+      for (int a = 0; a < D; ++a) x0[a] = lanes::load(x.axis[a] + p0, m);
       for (int st = 0; st < s.stages; ++st) {
         const bool first = (st == 0);
         const double h = dt * s.a[st], b = s.b[st];
-        std::array<LaneArray, D> xs;
-        for (int a = 0; a < D; ++a)
-          for (int q = 0; q < lanes; ++q) xs[a][q] = first ? x0[a][q] : x0[a][q] + h * k[a][q];
+        std::array<Lane, D> xs;
+        for (int a = 0; a < D; ++a) xs[a] = first ? x0[a] : x0[a] + h * k[a];
         evaluate_lanes(ts[st], xs, k, kdiv);
-        for (int a = 0; a < D; ++a)
-          for (int q = 0; q < lanes; ++q) acc[a][q] = (first ? 0.0 : acc[a][q]) + b * k[a][q];
-        for (int q = 0; q < lanes; ++q) accdiv[q] = (first ? 0.0 : accdiv[q]) + b * kdiv[q];
+        for (int a = 0; a < D; ++a) acc[a] = (first ? Lane{} : acc[a]) + b * k[a];
+        accdiv = (first ? Lane{} : accdiv) + b * kdiv;
       }
-      for (std::ptrdiff_t q = 0; q < m; ++q) {
-        for (int a = 0; a < D; ++a) x.axis[a][p0 + q] = x0[a][q] + dt * acc[a][q];
-        log_volume[p0 + q] += dt * accdiv[q];
-      }
+      for (int a = 0; a < D; ++a) lanes::store(x.axis[a] + p0, x0[a] + dt * acc[a], m);
+      lanes::store(log_volume + p0, lanes::load(log_volume + p0, m) + dt * accdiv, m);
     }
   }
 
   /// linear_evaluator's value and divergence at the points of the lanes (uniform grid).
-  void evaluate_lanes(const TimeSlice& ts, const std::array<LaneArray, D>& xs, std::array<LaneArray, D>& u,
-                      LaneArray& div) const {
+  void evaluate_lanes(const TimeSlice& ts, const std::array<Lane, D>& xs, std::array<Lane, D>& u, Lane& div) const {
     // fused_linear_stencil along each axis, lane by lane.
-    std::array<std::array<std::size_t, lanes>, D> cell;
-    std::array<LaneArray, D> s1, inv;  // weights 1 - s1 and s1, derivative weights -inv and inv
+    std::array<LaneIndex, D> cell;
+    std::array<Lane, D> s1, inv;  // weights 1 - s1 and s1, derivative weights -inv and inv
+#pragma GCC unroll 3
     for (int a = 0; a < D; ++a) {
       const Axis& axis = grid_.axis(a);
       const double* node = axis.nodes().data();
-      const double* inverse = inverse_spacing_[a].data();
-      const double lo = axis.first(), hi = axis.last(), period = hi - lo, no_wrap = no_wrap_below_[a];
-      const double spacing = axis.spacing();
-      const std::size_t last_cell = axis.size() - 2;
-      const bool wrap = periodic_[a];
-      for (int q = 0; q < lanes; ++q) {
-        double xq = xs[a][q];
-        if (wrap) {
-          const double d = xq - lo;
-          xq = (d > 0 && d < no_wrap) ? lo + d : lo + d - period * std::floor(d / period);
-        }
-        xq = std::clamp(xq, lo, hi);
-        const double sc = (xq - node[0]) / spacing;  // Axis::cell on a uniform axis
-        const std::size_t i = !(sc > 0) ? 0 : std::min(static_cast<std::size_t>(sc), last_cell);
-        cell[a][q] = i;
-        s1[a][q] = (xq - node[i]) / (node[i + 1] - node[i]);
-        inv[a][q] = inverse[i];
+      const double lo = axis.first(), hi = axis.last();
+      Lane xq = xs[a];
+      if (periodic_[a]) {
+        // Points inside the period map to themselves; the division and floor are only
+        // done for a block with a point outside.
+        const double period = hi - lo;
+        const Lane d = xq - lo;
+        const LaneIndex inside = (d > 0) & (d < no_wrap_below_[a]);
+        xq = lo + d;
+        if (!lanes::all(inside))
+          for (int q = 0; q < lanes::width; ++q)
+            if (!inside[q]) xq[q] = lo + d[q] - period * std::floor(d[q] / period);
       }
+      xq = xq < lo ? lanes::splat(lo) : (hi < xq ? lanes::splat(hi) : xq);  // std::clamp
+      const Lane sc = (xq - node[0]) / axis.spacing();  // Axis::cell on a uniform axis
+      const auto last_cell = static_cast<std::int64_t>(axis.size() - 2);
+      const LaneIndex i = lanes::truncate_positive(sc);
+      cell[a] = i < last_cell ? i : lanes::splat_index(last_cell);
+      const Lane left = lanes::gather(node, cell[a]), right = lanes::gather(node + 1, cell[a]);
+      s1[a] = (xq - left) / (right - left);
+      inv[a] = lanes::gather(inverse_spacing_[a].data(), cell[a]);
     }
-    std::array<LaneArray, D> g;
+    std::array<Lane, D> g;
     sum_corners(snapshots_[ts.s0].values.data(), cell, s1, inv, u, g);
     if (ts.w1 > 0) {
-      std::array<LaneArray, D> u1, g1;
+      std::array<Lane, D> u1, g1;
       sum_corners(snapshots_[ts.s0 + 1].values.data(), cell, s1, inv, u1, g1);
-      for (int c = 0; c < D; ++c)
-        for (int q = 0; q < lanes; ++q) u[c][q] += ts.w1 * (u1[c][q] - u[c][q]);
-      for (int c = 0; c < D; ++c)
-        for (int q = 0; q < lanes; ++q) g[c][q] += ts.w1 * (g1[c][q] - g[c][q]);
+      for (int c = 0; c < D; ++c) u[c] += ts.w1 * (u1[c] - u[c]);
+      for (int c = 0; c < D; ++c) g[c] += ts.w1 * (g1[c] - g[c]);
     }
-    for (int q = 0; q < lanes; ++q) {
-      double d = 0;
-      for (int a = 0; a < D; ++a) d += g[a][q];
-      div[q] = d;
-    }
+    Lane d{};
+    for (int a = 0; a < D; ++a) d += g[a];
+    div = d;
   }
 
   /// linear_value_and_diagonal in lanes: the same corner order and products.
-  void sum_corners(const T* values, const std::array<std::array<std::size_t, lanes>, D>& cell,
-                   const std::array<LaneArray, D>& s1, const std::array<LaneArray, D>& inv,
-                   std::array<LaneArray, D>& v, std::array<LaneArray, D>& g) const {
-    const std::size_t nx = grid_.shape(0);
-    const std::size_t ny = D > 1 ? grid_.shape(1) : 1;
+  void sum_corners(const T* values, const std::array<LaneIndex, D>& cell, const std::array<Lane, D>& s1,
+                   const std::array<Lane, D>& inv, std::array<Lane, D>& v, std::array<Lane, D>& g) const {
+    const auto nx = static_cast<std::int64_t>(grid_.shape(0));
+    const auto ny = static_cast<std::int64_t>(D > 1 ? grid_.shape(1) : 1);
     constexpr int WY = D > 1 ? 2 : 1, WZ = D > 2 ? 2 : 1;
-    for (int c = 0; c < D; ++c) v[c].fill(0.0), g[c].fill(0.0);
+    constexpr int Y = D > 1 ? 1 : 0, Z = D > 2 ? 2 : 0;  // valid indices where the axis is absent
+    const Lane one = lanes::splat(1.0), zero{};
+    for (int c = 0; c < D; ++c) v[c] = Lane{}, g[c] = Lane{};
+#pragma GCC unroll 2
     for (int kk = 0; kk < WZ; ++kk) {
+      const LaneIndex kz = D > 2 ? cell[Z] + kk : LaneIndex{};
+      const Lane wz = D > 2 ? (kk == 0 ? 1 - s1[Z] : s1[Z]) : one;
+      const Lane dwz = D > 2 ? (kk == 0 ? -inv[Z] : inv[Z]) : zero;
+#pragma GCC unroll 2
       for (int j = 0; j < WY; ++j) {
+        const LaneIndex jy = D > 1 ? cell[Y] + j : LaneIndex{};
+        const Lane wy = D > 1 ? (j == 0 ? 1 - s1[Y] : s1[Y]) : one;
+        const Lane dwy = D > 1 ? (j == 0 ? -inv[Y] : inv[Y]) : zero;
+        const Lane wyz = wy * wz;
+        // Both x corners of the row: 2 D consecutive values per lane.
+        const auto f = lanes::gather_rows<2 * D>(values, ((jy + ny * kz) * nx + cell[0]) * D);
+#pragma GCC unroll 2
         for (int i = 0; i < 2; ++i) {
-          // The corner's node index per lane, then its components by indexed loads.
-          std::array<std::size_t, lanes> at;
-          for (int q = 0; q < lanes; ++q) {
-            const std::size_t kz = D > 2 ? cell[D > 2 ? 2 : 0][q] + std::size_t(kk) : 0;
-            const std::size_t jy = D > 1 ? cell[D > 1 ? 1 : 0][q] + std::size_t(j) : 0;
-            at[q] = ((jy + ny * kz) * nx + cell[0][q] + std::size_t(i)) * D;
+          const Lane wx = i == 0 ? 1 - s1[0] : s1[0];
+          const Lane dwx = i == 0 ? -inv[0] : inv[0];
+          const Lane w = wx * wyz;
+          v[0] += w * f[i * D];
+          g[0] += (dwx * wyz) * f[i * D];
+          if constexpr (D > 1) {
+            v[Y] += w * f[i * D + Y];
+            g[Y] += (wx * dwy * wz) * f[i * D + Y];
           }
-          std::array<LaneArray, D> f;
-          for (int c = 0; c < D; ++c)
-            for (int q = 0; q < lanes; ++q) f[c][q] = static_cast<double>(values[at[q] + std::size_t(c)]);
-          for (int q = 0; q < lanes; ++q) {
-            const double wz = D > 2 ? (kk == 0 ? 1 - s1[D > 2 ? 2 : 0][q] : s1[D > 2 ? 2 : 0][q]) : 1.0;
-            const double dwz = D > 2 ? (kk == 0 ? -inv[D > 2 ? 2 : 0][q] : inv[D > 2 ? 2 : 0][q]) : 0.0;
-            const double wy = D > 1 ? (j == 0 ? 1 - s1[D > 1 ? 1 : 0][q] : s1[D > 1 ? 1 : 0][q]) : 1.0;
-            const double dwy = D > 1 ? (j == 0 ? -inv[D > 1 ? 1 : 0][q] : inv[D > 1 ? 1 : 0][q]) : 0.0;
-            const double wyz = wy * wz;
-            const double wx = i == 0 ? 1 - s1[0][q] : s1[0][q];
-            const double dwx = i == 0 ? -inv[0][q] : inv[0][q];
-            const double f0 = f[0][q];
-            const double f1 = D > 1 ? f[D > 1 ? 1 : 0][q] : 0.0;
-            const double f2 = D > 2 ? f[D > 2 ? 2 : 0][q] : 0.0;
-            const double w = wx * wyz;
-            v[0][q] += w * f0;
-            if constexpr (D > 1) v[1][q] += w * f1;
-            if constexpr (D > 2) v[2][q] += w * f2;
-            g[0][q] += (dwx * wyz) * f0;
-            if constexpr (D > 1) g[1][q] += (wx * dwy * wz) * f1;
-            if constexpr (D > 2) g[2][q] += (wx * wy * dwz) * f2;
+          if constexpr (D > 2) {
+            v[Z] += w * f[i * D + Z];
+            g[Z] += (wx * wy * dwz) * f[i * D + Z];
           }
         }
       }

@@ -1,0 +1,135 @@
+// The vector lanes of lanes.hpp and the uniform-grid RK4 step built on them (grid_field.hpp).
+// This file is compiled three times (tests/core/CMakeLists.txt): for the build machine, for
+// x86-64 with AVX2 and without AVX-512 (4 lanes), and for plain x86-64 (2 lanes). Each build
+// checks it got the width it was compiled for, and that the step gives the bits of the
+// batched stages, which do not use lanes: the same results at every width.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <numeric>
+#include <type_traits>
+#include <vector>
+
+#include "partrans/core/analytic_flows.hpp"
+#include "partrans/core/grid_field.hpp"
+#include "partrans/core/integrator.hpp"
+#include "partrans/core/lanes.hpp"
+
+using namespace partrans;
+
+namespace {
+
+#ifdef PARTRANS_EXPECTED_LANES
+TEST(Lanes, WidthIsTheOneTheBuildAskedFor) { EXPECT_EQ(lanes::width, PARTRANS_EXPECTED_LANES); }
+#endif
+
+TEST(Lanes, SplatKeepsTheSignOfZero) {
+  const lanes::Real z = lanes::splat(-0.0);
+  for (int q = 0; q < lanes::width; ++q) EXPECT_TRUE(std::signbit(z[q])) << "lane " << q;
+}
+
+TEST(Lanes, TruncatePositiveSendsZeroNegativeAndNaNToZero) {
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  const double in[] = {3.7, -1.5, nan, 0.0, 0.999, 126.0, -0.0, 1e-300};
+  const std::int64_t expected[] = {3, 0, 0, 0, 0, 126, 0, 0};
+  for (int start = 0; start < 8; start += lanes::width) {
+    const lanes::Real x = lanes::from_lanes<lanes::Real>([&](int q) { return in[(start + q) % 8]; });
+    const lanes::Index i = lanes::truncate_positive(x);
+    for (int q = 0; q < lanes::width; ++q) EXPECT_EQ(i[q], expected[(start + q) % 8]) << "value " << x[q];
+  }
+}
+
+TEST(Lanes, AllHoldsOnlyWhenEveryLaneHolds) {
+  const lanes::Real x = lanes::from_lanes<lanes::Real>([](int q) { return double(q); });
+  EXPECT_TRUE(lanes::all(x > -1.0));
+  EXPECT_FALSE(lanes::all(x > 0.0));  // lane 0 fails
+  EXPECT_FALSE(lanes::all(x < double(lanes::width - 1)));  // the last lane fails
+}
+
+TEST(Lanes, LoadAndStoreOfAPartialBlockTouchOnlyItsPoints) {
+  std::vector<double> p(lanes::width + 1);
+  std::iota(p.begin(), p.end(), 10.0);
+  const lanes::Real v = lanes::load(p.data(), 1);
+  for (int q = 0; q < lanes::width; ++q) EXPECT_EQ(v[q], 10.0);  // the first point repeated
+  std::vector<double> out(lanes::width + 1, -1.0);
+  lanes::store(out.data(), lanes::load(p.data(), lanes::width) * 2.0, lanes::width - 1);
+  for (int q = 0; q + 1 < lanes::width; ++q) EXPECT_EQ(out[q], 2 * p[q]);
+  EXPECT_EQ(out[lanes::width - 1], -1.0);
+  EXPECT_EQ(out[lanes::width], -1.0);
+}
+
+template <class T>
+void expect_rows_are_gathers() {
+  // Values 0, 1, 2, ... (exact in float), rows starting anywhere including the last
+  // possible start, so that a row ends at the array's last element.
+  constexpr int E = 6;
+  std::vector<T> values(50);
+  std::iota(values.begin(), values.end(), T(0));
+  const std::int64_t last = static_cast<std::int64_t>(values.size()) - E;
+  const std::int64_t starts[] = {0, last, 7, 13, 21, 1, 44, 30};
+  for (int start = 0; start < 8; start += lanes::width) {
+    const lanes::Index at = lanes::from_lanes<lanes::Index>([&](int q) { return starts[(start + q) % 8]; });
+    const auto rows = lanes::gather_rows<E>(values.data(), at);
+    const auto four = lanes::gather_rows<4>(values.data(), at);
+    for (int e = 0; e < E; ++e)
+      for (int q = 0; q < lanes::width; ++q) {
+        EXPECT_EQ(rows[e][q], double(at[q] + e)) << "lane " << q << ", value " << e;
+        if (e < 4) {
+          EXPECT_EQ(four[e][q], double(at[q] + e)) << "lane " << q << ", value " << e;
+        }
+      }
+  }
+}
+
+TEST(Lanes, RowsOfConsecutiveValuesAreTheirGathers) {
+  expect_rows_are_gathers<double>();
+  expect_rows_are_gathers<float>();
+}
+
+template <int D, class Field>
+void expect_bits_of_batched_stages(const Field& field, const ParticleStore<D>& start, double dt) {
+  auto fused = start, staged = start;
+  Integrator<D> a(TimeScheme::rk4), b(TimeScheme::rk4);
+  for (int n = 0; n < 5; ++n) {
+    a.step(field, fused, n * dt, dt);
+    b.step_staged(field, staged, n * dt, dt);
+  }
+  for (int d = 0; d < D; ++d) EXPECT_EQ(fused.position[d], staged.position[d]) << field.describe();
+  EXPECT_EQ(fused.log_volume, staged.log_volume) << field.describe();
+}
+
+TEST(Lanes, UniformGridStepGivesTheBitsOfTheBatchedStages) {
+  // 3D: periodic in x only, two snapshots (time blending), points that leave the grid, a
+  // count that leaves a partial block; double and float values.
+  const Deformation3D deformation(3);
+  const Grid<3> g3 = Grid<3>::uniform(deformation.domain(), {12, 10, 11});
+  const auto snaps = sample_on_grid<3>(deformation, g3, {0.0, 0.2, 0.45});
+  ParticleStore<3> start3;
+  for (int k = 0; k < 203; ++k)
+    start3.add({-0.05 + 1.1 * std::fmod(k * 0.618034, 1.0), -0.05 + 1.1 * std::fmod(k * 0.41421, 1.0),
+                std::fmod(k * 0.7320508, 1.0)},
+               1e-4, 1);
+  expect_bits_of_batched_stages<3>(
+      GridVelocityField<3>(g3, snaps, Interpolation::linear, {true, false, false}), start3, 0.1);
+  expect_bits_of_batched_stages<3>(
+      GridVelocityField<3, float>(g3, snaps, Interpolation::linear, {true, true, true}), start3, 0.1);
+  // 2D and 1D.
+  const Swirl swirl(2);
+  const Grid<2> g2 = Grid<2>::uniform(swirl.domain(), {17, 13});
+  ParticleStore<2> start2;
+  for (int k = 0; k < 37; ++k)
+    start2.add({-0.1 + 1.2 * std::fmod(k * 0.618034, 1.0), -0.1 + 1.2 * std::fmod(k * 0.41421, 1.0)}, 1e-3, 1);
+  expect_bits_of_batched_stages<2>(
+      GridVelocityField<2, float>(g2, sample_on_grid<2>(swirl, g2, {0.0, 0.3}), Interpolation::linear, {true, true}),
+      start2, 0.07);
+  const LinearExpansion<1> expansion(Box<1>{{-1}, {2}}, {0.3}, 0.7);
+  const Grid<1> g1 = Grid<1>::uniform(expansion.domain(), {23});
+  ParticleStore<1> start1;
+  for (int k = 0; k < 13; ++k) start1.add({-1.2 + 3.4 * std::fmod(k * 0.618034, 1.0)}, 1e-2, 1);
+  expect_bits_of_batched_stages<1>(
+      GridVelocityField<1>(g1, sample_on_grid<1>(expansion, g1, {0.0}), Interpolation::linear), start1, 0.07);
+}
+
+}  // namespace
