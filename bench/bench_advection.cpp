@@ -8,7 +8,8 @@
 // neighbouring nodes). `Shuffled` puts the same particles in a random order, as after a long
 // run; `Sorted` shuffles them and then sorts them once by the grid's cells
 // (particle_sort.hpp). SortParticlesByCell is the cost of that sort, to set against the
-// steps it speeds up.
+// steps it speeds up. `Rectilinear` is lattice order on a grid whose y axis is stretched,
+// where each stage finds the y cell by a search.
 //
 // Every benchmark reports the counters particles, threads, grid (nodes per axis) and, for
 // the gridded ones, precision (bits per stored node value).
@@ -17,6 +18,7 @@
 #include <omp.h>
 
 #include <algorithm>
+#include <cmath>
 #include <numeric>
 #include <random>
 #include <vector>
@@ -60,9 +62,18 @@ ParticleStore<3> shuffled(const ParticleStore<3>& in) {
   return out;
 }
 
+/// N^3 nodes over the domain; `stretched`: the y nodes at y_i = L (i / (N - 1))^1.2, a
+/// rectilinear axis (spacing growing from 0.4 to 1.2 times the uniform one).
 template <class T>
-GridVelocityField<3, T> gridded(std::size_t n) {
-  const Grid<3> grid = Grid<3>::uniform(abc().domain(), {n, n, n});
+GridVelocityField<3, T> gridded(std::size_t n, bool stretched = false) {
+  const Box<3> box = abc().domain();
+  Grid<3> grid = Grid<3>::uniform(box, {n, n, n});
+  if (stretched) {
+    std::vector<double> y(n);
+    for (std::size_t i = 0; i < n; ++i)
+      y[i] = box.lower[1] + box.extent(1) * std::pow(double(i) / double(n - 1), 1.2);
+    grid = Grid<3>({grid.axis(0), Axis::from_nodes(y), grid.axis(2)});
+  }
   return GridVelocityField<3, T>(grid, sample_on_grid<3>(abc(), grid, {0.0}), Interpolation::linear,
                                  {true, true, true});
 }
@@ -79,7 +90,7 @@ void run_steps(benchmark::State& state, const VelocityField<3>& field, ParticleS
   state.counters["particles"] = static_cast<double>(particles.size());
 }
 
-enum class Order { lattice, shuffled, sorted };
+enum class Order { lattice, shuffled, sorted, lattice_on_rectilinear };
 
 /// Arguments: particles per axis, threads, grid nodes per axis, precision (64 or 32).
 void grid_trilinear(benchmark::State& state, Order order) {
@@ -90,14 +101,15 @@ void grid_trilinear(benchmark::State& state, Order order) {
   omp_set_num_threads(threads);
   auto run = [&](const auto& field) {
     ParticleStore<3> particles = lattice(per_axis, field.domain());
-    if (order != Order::lattice) particles = shuffled(particles);
+    if (order == Order::shuffled || order == Order::sorted) particles = shuffled(particles);
     if (order == Order::sorted) ParticleSorter<3>(field.domain(), field.grid().axis(0).spacing()).sort(particles);
     run_steps(state, field, std::move(particles));
   };
+  const bool stretched = order == Order::lattice_on_rectilinear;
   if (single)
-    run(gridded<float>(n));
+    run(gridded<float>(n, stretched));
   else
-    run(gridded<double>(n));
+    run(gridded<double>(n, stretched));
   state.counters["threads"] = threads;
   state.counters["grid"] = static_cast<double>(n);
   state.counters["precision"] = single ? 32 : 64;
@@ -113,6 +125,7 @@ void Rk4AnalyticAbc(benchmark::State& state) {
 void Rk4GridTrilinear(benchmark::State& state) { grid_trilinear(state, Order::lattice); }
 void Rk4GridTrilinearShuffled(benchmark::State& state) { grid_trilinear(state, Order::shuffled); }
 void Rk4GridTrilinearSorted(benchmark::State& state) { grid_trilinear(state, Order::sorted); }
+void Rk4GridTrilinearRectilinear(benchmark::State& state) { grid_trilinear(state, Order::lattice_on_rectilinear); }
 
 /// Sorting a shuffled store by the cells of an N^3 grid over the domain (each iteration
 /// sorts a fresh shuffled copy; the copy is not timed). Arguments: particles per axis,
@@ -162,6 +175,9 @@ BENCHMARK(Rk4AnalyticAbc)
 BENCHMARK(Rk4GridTrilinear)->Apply(grid_sizes)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(Rk4GridTrilinearShuffled)->Apply(order_sizes)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(Rk4GridTrilinearSorted)->Apply(order_sizes)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(Rk4GridTrilinearRectilinear)
+    ->ArgNames({"per_axis", "threads", "grid", "precision"})->Args({100, 1, 128, 64})->Args({100, 2, 128, 64})
+    ->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(SortParticlesByCell)
     ->ArgNames({"per_axis", "threads", "grid"})->Args({100, 1, 128})->Args({100, 2, 128})
     ->Unit(benchmark::kMillisecond)->UseRealTime();

@@ -321,7 +321,9 @@ def derived_figures(figures, m):
         pp = peer["parameters"]
         for f in figures:
             p = f["parameters"]
+            # The SciPy peer runs on the uniform grid only.
             if (f["name"] == "advection.particle_steps_per_s" and p["family"].startswith("Rk4Grid")
+                    and "Rectilinear" not in p["family"]
                     and p.get("per_axis") == pp["per_axis"] and p.get("grid") == pp["grid"]):
                 out.append(figure("advection.partrans_over_scipy", f["value"] / peer["value"],
                                   "speed ratio (partrans / SciPy)", m, **p, scipy_particle_steps_per_s=peer["value"],

@@ -1,4 +1,4 @@
-// The vector lanes of lanes.hpp and the uniform-grid RK4 step built on them (grid_field.hpp).
+// The vector lanes of lanes.hpp and the gridded RK4 step built on them (grid_field.hpp).
 // This file is compiled three times (tests/core/CMakeLists.txt): for the build machine, for
 // x86-64 with AVX2 and without AVX-512 (4 lanes), and for plain x86-64 (2 lanes). Each build
 // checks it got the width it was compiled for, and that the step gives the bits of the
@@ -130,6 +130,46 @@ TEST(Lanes, UniformGridStepGivesTheBitsOfTheBatchedStages) {
   for (int k = 0; k < 13; ++k) start1.add({-1.2 + 3.4 * std::fmod(k * 0.618034, 1.0)}, 1e-2, 1);
   expect_bits_of_batched_stages<1>(
       GridVelocityField<1>(g1, sample_on_grid<1>(expansion, g1, {0.0}), Interpolation::linear), start1, 0.07);
+}
+
+/// Nodes from lo to hi, stretched towards hi (spacing growing by a power law): rectilinear.
+Axis stretched(double lo, double hi, std::size_t n) {
+  std::vector<double> nodes(n);
+  for (std::size_t i = 0; i < n; ++i) nodes[i] = lo + (hi - lo) * std::pow(double(i) / double(n - 1), 1.4);
+  return Axis::from_nodes(nodes);
+}
+
+TEST(Lanes, RectilinearGridStepGivesTheBitsOfTheBatchedStages) {
+  // One stretched axis among uniform ones, and all stretched; periodic and not; the cell of
+  // a point on a stretched axis is found by a search in each lane.
+  const Deformation3D deformation(3);
+  const Box<3> box = deformation.domain();
+  const Grid<3> one(std::array<Axis, 3>{Axis::uniform(box.lower[0], box.upper[0], 12),
+                                        stretched(box.lower[1], box.upper[1], 10),
+                                        Axis::uniform(box.lower[2], box.upper[2], 11)});
+  const Grid<3> all(std::array<Axis, 3>{stretched(box.lower[0], box.upper[0], 12),
+                                        stretched(box.lower[1], box.upper[1], 10),
+                                        stretched(box.lower[2], box.upper[2], 11)});
+  ASSERT_FALSE(one.is_uniform());
+  ParticleStore<3> start;
+  for (int k = 0; k < 101; ++k)
+    start.add({-0.05 + 1.1 * std::fmod(k * 0.618034, 1.0), -0.05 + 1.1 * std::fmod(k * 0.41421, 1.0),
+               std::fmod(k * 0.7320508, 1.0)},
+              1e-4, 1);
+  expect_bits_of_batched_stages<3>(GridVelocityField<3>(one, sample_on_grid<3>(deformation, one, {0.0, 0.3}),
+                                                        Interpolation::linear, {false, true, false}),
+                                   start, 0.1);
+  expect_bits_of_batched_stages<3>(GridVelocityField<3, float>(all, sample_on_grid<3>(deformation, all, {0.0}),
+                                                               Interpolation::linear, {true, true, true}),
+                                   start, 0.1);
+  const Swirl swirl(2);
+  const Grid<2> g2(std::array<Axis, 2>{stretched(swirl.domain().lower[0], swirl.domain().upper[0], 17),
+                                       stretched(swirl.domain().lower[1], swirl.domain().upper[1], 13)});
+  ParticleStore<2> start2;
+  for (int k = 0; k < 37; ++k)
+    start2.add({-0.1 + 1.2 * std::fmod(k * 0.618034, 1.0), -0.1 + 1.2 * std::fmod(k * 0.41421, 1.0)}, 1e-3, 1);
+  expect_bits_of_batched_stages<2>(
+      GridVelocityField<2>(g2, sample_on_grid<2>(swirl, g2, {0.0}), Interpolation::linear), start2, 0.07);
 }
 
 }  // namespace

@@ -147,10 +147,7 @@ public:
   }
   bool advance(const RkTableau& scheme, double t, double dt, MutablePoints<D> x, double* log_volume) const override {
     if (!fused_linear()) return Base::advance(scheme, t, dt, x, log_volume);
-    if (grid_.is_uniform())
-      advance_in_lanes(scheme, t, dt, x, log_volume);
-    else
-      this->advance_with([this](double ts) { return linear_evaluator(ts); }, scheme, t, dt, x, log_volume);
+    advance_in_lanes(scheme, t, dt, x, log_volume);
     return true;
   }
 
@@ -201,7 +198,7 @@ private:
   using Lane = lanes::Real;
   using LaneIndex = lanes::Index;
 
-  /// advance_with(linear_evaluator) for a uniform grid, with the points of a block in the
+  /// advance_with(linear_evaluator), with the points of a block in the
   /// lanes of vectors (lanes.hpp): each lane does the scalar path's operations in its order,
   /// so the bits are the same (the tests compare them).
   void advance_in_lanes(const RkTableau& s, double t, double dt, MutablePoints<D> x, double* log_volume) const {
@@ -229,8 +226,9 @@ private:
     }
   }
 
-  /// linear_evaluator's value and divergence at the points of the lanes (uniform grid).
-  void evaluate_lanes(const TimeSlice& ts, const std::array<Lane, D>& xs, std::array<Lane, D>& u, Lane& div) const {
+  /// linear_evaluator's value and divergence at the points of the lanes. Inlined into the
+  /// step, so that the block's vectors stay in registers between the stages.
+  [[gnu::always_inline]] void evaluate_lanes(const TimeSlice& ts, const std::array<Lane, D>& xs, std::array<Lane, D>& u, Lane& div) const {
     // fused_linear_stencil along each axis, lane by lane.
     std::array<LaneIndex, D> cell;
     std::array<Lane, D> s1, inv;  // weights 1 - s1 and s1, derivative weights -inv and inv
@@ -252,10 +250,14 @@ private:
             if (!inside[q]) xq[q] = lo + d[q] - period * std::floor(d[q] / period);
       }
       xq = xq < lo ? lanes::splat(lo) : (hi < xq ? lanes::splat(hi) : xq);  // std::clamp
-      const Lane sc = (xq - node[0]) / axis.spacing();  // Axis::cell on a uniform axis
-      const auto last_cell = static_cast<std::int64_t>(axis.size() - 2);
-      const LaneIndex i = lanes::truncate_positive(sc);
-      cell[a] = i < last_cell ? i : lanes::splat_index(last_cell);
+      if (axis.is_uniform()) {  // Axis::cell, lane-parallel
+        const Lane sc = (xq - node[0]) / axis.spacing();
+        const auto last_cell = static_cast<std::int64_t>(axis.size() - 2);
+        const LaneIndex i = lanes::truncate_positive(sc);
+        cell[a] = i < last_cell ? i : lanes::splat_index(last_cell);
+      } else {
+        cell[a] = rectilinear_cells(axis, xq);
+      }
       const Lane left = lanes::gather(node, cell[a]), right = lanes::gather(node + 1, cell[a]);
       s1[a] = (xq - left) / (right - left);
       inv[a] = lanes::gather(inverse_spacing_[a].data(), cell[a]);
@@ -274,7 +276,7 @@ private:
   }
 
   /// linear_value_and_diagonal in lanes: the same corner order and products.
-  void sum_corners(const T* values, const std::array<LaneIndex, D>& cell, const std::array<Lane, D>& s1,
+  [[gnu::always_inline]] void sum_corners(const T* values, const std::array<LaneIndex, D>& cell, const std::array<Lane, D>& s1,
                    const std::array<Lane, D>& inv, std::array<Lane, D>& v, std::array<Lane, D>& g) const {
     const auto nx = static_cast<std::int64_t>(grid_.shape(0));
     const auto ny = static_cast<std::int64_t>(D > 1 ? grid_.shape(1) : 1);
@@ -313,6 +315,11 @@ private:
         }
       }
     }
+  }
+
+  /// Axis::cell lane by lane: a search on a rectilinear axis, kept out of the step's code.
+  [[gnu::noinline]] static LaneIndex rectilinear_cells(const Axis& axis, const Lane& x) {
+    return lanes::from_lanes<LaneIndex>([&](int q) { return static_cast<std::int64_t>(axis.cell(x[q])); });
   }
 
   bool fused_linear() const { return order_ == Interpolation::linear && valid_.empty(); }
