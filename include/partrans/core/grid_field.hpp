@@ -198,9 +198,9 @@ private:
   using Lane = lanes::Real;
   using LaneIndex = lanes::Index;
 
-  /// advance_with(linear_evaluator), with the points of a block in the
-  /// lanes of vectors (lanes.hpp): each lane does the scalar path's operations in its order,
-  /// so the bits are the same (the tests compare them).
+  /// advance_with(linear_evaluator) with the points of a block in the lanes of vectors
+  /// (lanes.hpp): each lane does the scalar path's operations in its order, so the bits are
+  /// the same at any width (the tests compare them).
   void advance_in_lanes(const RkTableau& s, double t, double dt, MutablePoints<D> x, double* log_volume) const {
     const std::array<TimeSlice, 4> ts{slice(t + s.c[0] * dt), slice(t + s.c[1] * dt), slice(t + s.c[2] * dt),
                                       slice(t + s.c[3] * dt)};
@@ -228,7 +228,8 @@ private:
 
   /// linear_evaluator's value and divergence at the points of the lanes. Inlined into the
   /// step, so that the block's vectors stay in registers between the stages.
-  [[gnu::always_inline]] void evaluate_lanes(const TimeSlice& ts, const std::array<Lane, D>& xs, std::array<Lane, D>& u, Lane& div) const {
+  [[gnu::always_inline]] void evaluate_lanes(const TimeSlice& ts, const std::array<Lane, D>& xs,
+                                             std::array<Lane, D>& u, Lane& div) const {
     // fused_linear_stencil along each axis, lane by lane.
     std::array<LaneIndex, D> cell;
     std::array<Lane, D> s1, inv;  // weights 1 - s1 and s1, derivative weights -inv and inv
