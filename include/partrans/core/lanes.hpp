@@ -1,7 +1,7 @@
 #pragma once
 // A block of points handled as one value per quantity: a vector register of doubles (8 with
 // AVX-512, 4 with AVX, 2 otherwise) or of indices, through the GCC/Clang vector extensions.
-// The uniform-grid RK4 step (grid_field.hpp) runs its points through the arithmetic in these,
+// The gridded RK4 step (grid_field.hpp) runs its points through the arithmetic in these,
 // so that each quantity of a block stays in a register instead of going through an array in
 // memory between loops. Every operation is the scalar operation lane by lane (+, -, *, / and
 // comparisons are exact IEEE operations on each lane, and the build does not contract
