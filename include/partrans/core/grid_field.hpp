@@ -277,8 +277,9 @@ private:
   }
 
   /// linear_value_and_diagonal in lanes: the same corner order and products.
-  [[gnu::always_inline]] void sum_corners(const T* values, const std::array<LaneIndex, D>& cell, const std::array<Lane, D>& s1,
-                   const std::array<Lane, D>& inv, std::array<Lane, D>& v, std::array<Lane, D>& g) const {
+  [[gnu::always_inline]] void sum_corners(const T* values, const std::array<LaneIndex, D>& cell,
+                                          const std::array<Lane, D>& s1, const std::array<Lane, D>& inv,
+                                          std::array<Lane, D>& v, std::array<Lane, D>& g) const {
     const auto nx = static_cast<std::int64_t>(grid_.shape(0));
     const auto ny = static_cast<std::int64_t>(D > 1 ? grid_.shape(1) : 1);
     constexpr int WY = D > 1 ? 2 : 1, WZ = D > 2 ? 2 : 1;

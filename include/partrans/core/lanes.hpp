@@ -121,8 +121,8 @@ inline std::array<Real, E> transpose(const std::array<Real, 8>& row) {
 
 /// E consecutive values per lane, base[at[q]] .. base[at[q] + E - 1] (converted to double),
 /// as E vectors: `out[e][q] = base[at[q] + e]`. With AVX-512 and more than two values, each
-/// lane's values are one load and the block is transposed in registers (8 % fewer cycles
-/// per step than E gathers, docs/performance.md); otherwise E gathers.
+/// lane's values are one load and the block is transposed in registers, fewer
+/// instructions than E gathers; otherwise E gathers.
 template <int E, class T>
 inline std::array<Real, E> gather_rows(const T* base, const Index& at) {
   static_assert(E >= 1 && E <= 8, "gather_rows: 1 to 8 values per lane");
