@@ -132,6 +132,35 @@ TEST(Lanes, UniformGridStepGivesTheBitsOfTheBatchedStages) {
       GridVelocityField<1>(g1, sample_on_grid<1>(expansion, g1, {0.0}), Interpolation::linear), start1, 0.07);
 }
 
+TEST(Lanes, UniformAxesGiveTheBitsOfTheirNodes) {
+  // On an axis made by Axis::uniform the step computes a cell's ends, first + i * spacing,
+  // except the last node, which is `last` (here 0.9, one unit in the last place away from
+  // the formula's). Nodes read from a file are uniform to round-off without being the
+  // formula's exactly: the step then loads the cell's ends.
+  const Deformation3D deformation(3);
+  const Box<3> box = deformation.domain();
+  std::vector<double> nodes(11);
+  for (std::size_t i = 0; i < nodes.size(); ++i)
+    nodes[i] = box.lower[1] + (box.upper[1] - box.lower[1]) * double(i) / double(nodes.size() - 1);
+  const Axis read = Axis::from_nodes(nodes);
+  ASSERT_TRUE(read.is_uniform());
+  bool off = false;
+  for (std::size_t i = 0; i + 1 < read.size(); ++i) off = off || read.node(i) != read.first() + double(i) * read.spacing();
+  ASSERT_TRUE(off) << "the test needs nodes that are not the spacing formula's";
+  const Axis made = Axis::uniform(0.1, 0.9, 12);
+  ASSERT_NE(made.last(), made.first() + 11 * made.spacing()) << "the test needs a last node off the formula";
+  const Grid<3> g(std::array<Axis, 3>{made, read,
+                                      Axis::uniform(box.lower[2], box.upper[2], 9)});
+  ParticleStore<3> start;
+  for (int k = 0; k < 77; ++k)
+    start.add({-0.05 + 1.1 * std::fmod(k * 0.618034, 1.0), -0.05 + 1.1 * std::fmod(k * 0.41421, 1.0),
+               std::fmod(k * 0.7320508, 1.0)},
+              1e-4, 1);
+  expect_bits_of_batched_stages<3>(GridVelocityField<3>(g, sample_on_grid<3>(deformation, g, {0.0}),
+                                                        Interpolation::linear, {false, true, true}),
+                                   start, 0.1);
+}
+
 /// Nodes from lo to hi, stretched towards hi (spacing growing by a power law): rectilinear.
 Axis stretched(double lo, double hi, std::size_t n) {
   std::vector<double> nodes(n);

@@ -2,6 +2,8 @@
 // A velocity field given at the nodes of a structured grid, steady (one snapshot) or as a
 // sequence of snapshots with times, linear in time between them.
 #include <algorithm>
+#include <bit>
+#include <cstdint>
 #include <cmath>
 #include <limits>
 #include <memory>
@@ -96,6 +98,10 @@ public:
       // Below this offset from the axis start (x - lo)/period rounds to less than 1, so a
       // point inside the period wraps to itself without a division and a floor.
       no_wrap_below_[a] = (ax.last() - ax.first()) * (1 - 0x1p-50);
+      equispaced_nodes_[a] = ax.is_uniform();
+      for (std::size_t i = 0; i + 1 < ax.size(); ++i)
+        if (std::bit_cast<std::uint64_t>(ax.node(i)) != std::bit_cast<std::uint64_t>(ax.first() + double(i) * ax.spacing()))
+          equispaced_nodes_[a] = false;
     }
   }
 
@@ -198,41 +204,71 @@ private:
   using Lane = lanes::Real;
   using LaneIndex = lanes::Index;
 
+  /// The stencil of the points of a block along each axis (fused_linear_stencil, lane by
+  /// lane): cell, weights 1 - s1 and s1, derivative weights -inv and inv.
+  struct LaneStencil {
+    std::array<LaneIndex, D> cell;
+    std::array<Lane, D> s1, inv;
+  };
+  /// A block's state through the stages of a step.
+  struct LaneBlock {
+    std::array<Lane, D> x0, k, acc;
+    Lane kdiv, accdiv;
+  };
+  /// Blocks per tile (see advance_in_lanes).
+  static constexpr int tile_blocks = 4;
+
   /// advance_with(linear_evaluator) with the points of a block in the lanes of vectors
   /// (lanes.hpp): each lane does the scalar path's operations in its order, so the bits are
-  /// the same at any width (the tests compare them).
+  /// the same at any width and any tile size (the tests compare them). A stage of one block
+  /// is one long chain of dependent operations (position, cell, weights, corner loads,
+  /// sums), longer than the processor looks ahead; the blocks of a tile go through each
+  /// stage together, all their stencils and then all their sums, so that independent chains
+  /// are in flight at once.
   void advance_in_lanes(const RkTableau& s, double t, double dt, MutablePoints<D> x, double* log_volume) const {
     const std::array<TimeSlice, 4> ts{slice(t + s.c[0] * dt), slice(t + s.c[1] * dt), slice(t + s.c[2] * dt),
                                       slice(t + s.c[3] * dt)};
     const auto n = static_cast<std::ptrdiff_t>(x.size);
     const std::ptrdiff_t blocks = (n + lanes::width - 1) / lanes::width;
+    const std::ptrdiff_t tiles = (blocks + tile_blocks - 1) / tile_blocks;
 #pragma omp parallel for schedule(static)
-    for (std::ptrdiff_t blk = 0; blk < blocks; ++blk) {
-      const std::ptrdiff_t p0 = blk * lanes::width, m = std::min<std::ptrdiff_t>(lanes::width, n - p0);
-      std::array<Lane, D> x0, k{}, acc{};
-      Lane kdiv{}, accdiv{};
-      for (int a = 0; a < D; ++a) x0[a] = lanes::load(x.axis[a] + p0, m);
+    for (std::ptrdiff_t tile = 0; tile < tiles; ++tile) {
+      const std::ptrdiff_t first_block = tile * tile_blocks;
+      const int nb = static_cast<int>(std::min<std::ptrdiff_t>(tile_blocks, blocks - first_block));
+      const auto start = [&](int b) { return (first_block + b) * lanes::width; };
+      const auto size = [&](int b) { return std::min<std::ptrdiff_t>(lanes::width, n - start(b)); };
+      std::array<LaneBlock, tile_blocks> block;
+      std::array<LaneStencil, tile_blocks> stencil;
+      for (int b = 0; b < nb; ++b)
+        for (int a = 0; a < D; ++a) block[b].x0[a] = lanes::load(x.axis[a] + start(b), size(b));
       for (int st = 0; st < s.stages; ++st) {
         const bool first = (st == 0);
-        const double h = dt * s.a[st], b = s.b[st];
-        std::array<Lane, D> xs;
-        for (int a = 0; a < D; ++a) xs[a] = first ? x0[a] : x0[a] + h * k[a];
-        evaluate_lanes(ts[st], xs, k, kdiv);
-        for (int a = 0; a < D; ++a) acc[a] = (first ? Lane{} : acc[a]) + b * k[a];
-        accdiv = (first ? Lane{} : accdiv) + b * kdiv;
+        const double h = dt * s.a[st], weight = s.b[st];
+        for (int b = 0; b < nb; ++b) {
+          LaneBlock& blk = block[b];
+          std::array<Lane, D> xs;
+          for (int a = 0; a < D; ++a) xs[a] = first ? blk.x0[a] : blk.x0[a] + h * blk.k[a];
+          stencil_lanes(xs, stencil[b]);
+        }
+        for (int b = 0; b < nb; ++b) {
+          LaneBlock& blk = block[b];
+          corners_lanes(ts[st], stencil[b], blk.k, blk.kdiv);
+          for (int a = 0; a < D; ++a) blk.acc[a] = (first ? Lane{} : blk.acc[a]) + weight * blk.k[a];
+          blk.accdiv = (first ? Lane{} : blk.accdiv) + weight * blk.kdiv;
+        }
       }
-      for (int a = 0; a < D; ++a) lanes::store(x.axis[a] + p0, x0[a] + dt * acc[a], m);
-      lanes::store(log_volume + p0, lanes::load(log_volume + p0, m) + dt * accdiv, m);
+      for (int b = 0; b < nb; ++b) {
+        const LaneBlock& blk = block[b];
+        for (int a = 0; a < D; ++a) lanes::store(x.axis[a] + start(b), blk.x0[a] + dt * blk.acc[a], size(b));
+        double* lv = log_volume + start(b);
+        lanes::store(lv, lanes::load(lv, size(b)) + dt * blk.accdiv, size(b));
+      }
     }
   }
 
-  /// linear_evaluator's value and divergence at the points of the lanes. Inlined into the
-  /// step, so that the block's vectors stay in registers between the stages.
-  [[gnu::always_inline]] void evaluate_lanes(const TimeSlice& ts, const std::array<Lane, D>& xs,
-                                             std::array<Lane, D>& u, Lane& div) const {
-    // fused_linear_stencil along each axis, lane by lane.
-    std::array<LaneIndex, D> cell;
-    std::array<Lane, D> s1, inv;  // weights 1 - s1 and s1, derivative weights -inv and inv
+  /// The stencils of the lanes' points xs, with fused_linear_stencil's arithmetic.
+  [[gnu::always_inline]] void stencil_lanes(const std::array<Lane, D>& xs, LaneStencil& st) const {
+    auto& [cell, s1, inv] = st;
 #pragma GCC unroll 3
     for (int a = 0; a < D; ++a) {
       const Axis& axis = grid_.axis(a);
@@ -251,18 +287,32 @@ private:
             if (!inside[q]) xq[q] = lo + d[q] - period * std::floor(d[q] / period);
       }
       xq = xq < lo ? lanes::splat(lo) : (hi < xq ? lanes::splat(hi) : xq);  // std::clamp
+      const auto last_cell = static_cast<std::int64_t>(axis.size() - 2);
       if (axis.is_uniform()) {  // Axis::cell, lane-parallel
         const Lane sc = (xq - node[0]) / axis.spacing();
-        const auto last_cell = static_cast<std::int64_t>(axis.size() - 2);
         const LaneIndex i = lanes::truncate_positive(sc);
         cell[a] = i < last_cell ? i : lanes::splat_index(last_cell);
       } else {
         cell[a] = rectilinear_cells(axis, xq);
       }
-      const Lane left = lanes::gather(node, cell[a]), right = lanes::gather(node + 1, cell[a]);
+      Lane left, right;
+      if (equispaced_nodes_[a]) {  // the bits of the node table and of inverse_spacing_
+        const Lane i = __builtin_convertvector(cell[a], Lane);
+        left = node[0] + i * axis.spacing();
+        right = cell[a] < last_cell ? node[0] + (i + 1) * axis.spacing() : lanes::splat(hi);
+        inv[a] = 1 / (right - left);
+      } else {
+        left = lanes::gather(node, cell[a]), right = lanes::gather(node + 1, cell[a]);
+        inv[a] = lanes::gather(inverse_spacing_[a].data(), cell[a]);
+      }
       s1[a] = (xq - left) / (right - left);
-      inv[a] = lanes::gather(inverse_spacing_[a].data(), cell[a]);
     }
+  }
+
+  /// linear_evaluator's value and divergence from the stencils of the lanes' points.
+  [[gnu::always_inline]] void corners_lanes(const TimeSlice& ts, const LaneStencil& st, std::array<Lane, D>& u,
+                                            Lane& div) const {
+    const auto& [cell, s1, inv] = st;
     std::array<Lane, D> g;
     sum_corners(snapshots_[ts.s0].values.data(), cell, s1, inv, u, g);
     if (ts.w1 > 0) {
@@ -286,19 +336,21 @@ private:
     constexpr int Y = D > 1 ? 1 : 0, Z = D > 2 ? 2 : 0;  // valid indices where the axis is absent
     const Lane one = lanes::splat(1.0), zero{};
     for (int c = 0; c < D; ++c) v[c] = Lane{}, g[c] = Lane{};
+    // The first value of the lower x-row of each lane; the other rows are a constant offset
+    // away, so each lane's index leaves the vector once per stage, not once per row.
+    const LaneIndex kz = D > 2 ? cell[Z] : LaneIndex{}, jy = D > 1 ? cell[Y] : LaneIndex{};
+    const LaneIndex first = ((jy + ny * kz) * nx + cell[0]) * D;
 #pragma GCC unroll 2
     for (int kk = 0; kk < WZ; ++kk) {
-      const LaneIndex kz = D > 2 ? cell[Z] + kk : LaneIndex{};
       const Lane wz = D > 2 ? (kk == 0 ? 1 - s1[Z] : s1[Z]) : one;
       const Lane dwz = D > 2 ? (kk == 0 ? -inv[Z] : inv[Z]) : zero;
 #pragma GCC unroll 2
       for (int j = 0; j < WY; ++j) {
-        const LaneIndex jy = D > 1 ? cell[Y] + j : LaneIndex{};
         const Lane wy = D > 1 ? (j == 0 ? 1 - s1[Y] : s1[Y]) : one;
         const Lane dwy = D > 1 ? (j == 0 ? -inv[Y] : inv[Y]) : zero;
         const Lane wyz = wy * wz;
         // Both x corners of the row: 2 D consecutive values per lane.
-        const auto f = lanes::gather_rows<2 * D>(values, ((jy + ny * kz) * nx + cell[0]) * D);
+        const auto f = lanes::gather_rows<2 * D>(values + (j + ny * kk) * nx * D, first);
 #pragma GCC unroll 2
         for (int i = 0; i < 2; ++i) {
           const Lane wx = i == 0 ? 1 - s1[0] : s1[0];
@@ -416,6 +468,9 @@ private:
   ValidityMask valid_;
   std::array<std::vector<double>, D> inverse_spacing_;  ///< per axis, 1 / (x_{i+1} - x_i) per cell
   Vec<D> no_wrap_below_{};
+  /// Per axis: every node but the last is exactly first + i * spacing (as Axis::uniform
+  /// makes them), so the step computes a cell's ends instead of loading them.
+  std::array<bool, D> equispaced_nodes_{};
 };
 
 /// Samples any field at the nodes of `grid` at the given times.
