@@ -1,10 +1,13 @@
-// The vector lanes of lanes.hpp and the gridded RK4 step built on them (grid_field.hpp).
+// The vector lanes of lanes.hpp, the gridded RK4 step built on them (grid_field.hpp) and the
+// scatter's rows (grid_scatter.hpp).
 // This file is compiled three times (tests/core/CMakeLists.txt): for the build machine, for
 // x86-64 with AVX2 and without AVX-512 (4 lanes), and for plain x86-64 (2 lanes). Each build
 // checks it got the width it was compiled for, and that the step gives the bits of the
 // batched stages, which do not use lanes: the same results at every width.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <bit>
 #include <cmath>
 #include <cstdint>
 #include <limits>
@@ -14,7 +17,9 @@
 
 #include "partrans/core/analytic_flows.hpp"
 #include "partrans/core/grid_field.hpp"
+#include "partrans/core/grid_scatter.hpp"
 #include "partrans/core/integrator.hpp"
+#include "partrans/core/kernels.hpp"
 #include "partrans/core/lanes.hpp"
 
 using namespace partrans;
@@ -58,6 +63,69 @@ TEST(Lanes, LoadAndStoreOfAPartialBlockTouchOnlyItsPoints) {
   for (int q = 0; q + 1 < lanes::width; ++q) EXPECT_EQ(out[q], 2 * p[q]);
   EXPECT_EQ(out[lanes::width - 1], -1.0);
   EXPECT_EQ(out[lanes::width], -1.0);
+}
+
+TEST(Lanes, LoadOrZeroReadsOnlyThePartialBlock) {
+  std::vector<double> p(lanes::width);
+  std::iota(p.begin(), p.end(), 3.0);
+  for (std::ptrdiff_t m = 1; m <= lanes::width; ++m) {
+    // The block ends at the end of a vector of exactly m values (the sanitizer build sees a
+    // read past it).
+    const std::vector<double> exact(p.begin(), p.begin() + m);
+    const lanes::Real v = lanes::load_or_zero(exact.data(), m);
+    for (int q = 0; q < lanes::width; ++q) EXPECT_EQ(v[q], q < m ? p[std::size_t(q)] : 0.0) << m << " " << q;
+  }
+}
+
+TEST(Lanes, SquareRootIsTheCorrectlyRoundedOne) {
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  const std::vector<double> x{0.0, -0.0, 2.0, 1e-310, 3.0, 1e300, 0.1, 7.0};
+  for (std::size_t first = 0; first < x.size(); first += std::size_t(lanes::width)) {
+    const lanes::Real r = lanes::sqrt(lanes::load(x.data() + first, std::min<std::ptrdiff_t>(lanes::width, std::ptrdiff_t(x.size() - first))));
+    for (int q = 0; q < lanes::width && first + std::size_t(q) < x.size(); ++q) {
+      const double expected = std::sqrt(x[first + std::size_t(q)]);
+      EXPECT_EQ(std::bit_cast<std::uint64_t>(r[q]), std::bit_cast<std::uint64_t>(expected)) << x[first + std::size_t(q)];
+    }
+  }
+  EXPECT_TRUE(std::isnan(lanes::sqrt(lanes::splat(-1.0))[0]));
+  EXPECT_TRUE(std::isnan(lanes::sqrt(lanes::splat(nan))[0]));
+}
+
+/// One particle scattered onto a grid: every node holds exactly a * K::value and b * K::value
+/// (rows in lanes, partial last blocks, several row lengths).
+template <int D, class K>
+void expect_scatter_terms_of_the_kernel(const Grid<D>& g, const Vec<D>& x, double eps) {
+  ParticleStore<D> one;
+  one.add(x, 1.0, 1.0);
+  std::vector<double> num, den;
+  const double a = 0.7310585786300049, b = -1.3;
+  scatter_to_grid<D, K>(one, g, eps, {}, {}, [&](std::size_t) { return a; }, [&](std::size_t) { return b; }, num, den);
+  std::size_t inside = 0;
+  for (std::size_t i = 0; i < g.node_count(); ++i) {
+    const Vec<D> node = g.node(i);
+    Vec<D> dx;
+    for (int d = 0; d < D; ++d) dx[d] = node[d] - x[d];
+    const double w = K::template value<D>(dx, eps);
+    inside += w != 0;
+    ASSERT_EQ(num[i], w == 0 ? 0.0 : a * w) << K::name << " node " << i;
+    ASSERT_EQ(den[i], w == 0 ? 0.0 : b * w) << K::name << " node " << i;
+  }
+  EXPECT_GT(inside, 10u) << K::name;
+}
+
+template <class K>
+void expect_scatter_terms_of_the_kernel_in_1d_2d_3d() {
+  expect_scatter_terms_of_the_kernel<1, K>(Grid<1>::uniform(Box<1>{{0}, {1}}, {41}), {0.4131}, 0.12);
+  expect_scatter_terms_of_the_kernel<2, K>(Grid<2>::uniform(Box<2>{{0, 0}, {1, 1}}, {31, 27}), {0.52, 0.4713}, 0.07);
+  expect_scatter_terms_of_the_kernel<3, K>(Grid<3>::uniform(Box<3>{{0, 0, 0}, {1, 1, 1}}, {23, 19, 21}),
+                                           {0.3817, 0.5, 0.61}, 0.09);
+}
+
+TEST(Lanes, ScatteredTermsAreTheKernelsValues) {
+  expect_scatter_terms_of_the_kernel_in_1d_2d_3d<M4Kernel>();
+  expect_scatter_terms_of_the_kernel_in_1d_2d_3d<WendlandC2Kernel>();
+  expect_scatter_terms_of_the_kernel_in_1d_2d_3d<WendlandC4Kernel>();
+  expect_scatter_terms_of_the_kernel_in_1d_2d_3d<GaussianKernel>();  // a profile lane by lane
 }
 
 template <class T>

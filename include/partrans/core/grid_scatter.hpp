@@ -24,6 +24,7 @@
 #include <omp.h>
 
 #include "partrans/core/grid.hpp"
+#include "partrans/core/lanes.hpp"
 #include "partrans/core/particles.hpp"
 
 namespace partrans {
@@ -176,16 +177,30 @@ void scatter_to_grid(const ParticleStore<D>& particles, const Grid<D>& grid, dou
         if (d1 * d1 + d2 * d2 > reach * reach) return;
       }
       if constexpr (K::radial) {
+        // The row in blocks of vector lanes, the last one partial: a box row is often
+        // shorter than the vector width (7 nodes at eps = 1.5 h), which a compiler's
+        // vectorised loop would leave to its scalar remainder. Lane by lane the same
+        // operations as K::value.
+        using lanes::Real;
         const double scale = K::template scale<D>(e), d1sq = d1 * d1, d2sq = d2 * d2;
-        for (std::ptrdiff_t i = i0; i <= i1; ++i) {
-          const double d0 = x0[i] - xp;
-          double r2 = d0 * d0;
+        for (std::ptrdiff_t i = i0; i <= i1; i += lanes::width) {
+          const std::ptrdiff_t m = std::min<std::ptrdiff_t>(lanes::width, i1 + 1 - i);
+          const Real d0 = lanes::load_or_zero(x0 + i, m) - xp;
+          Real r2 = d0 * d0;
           if constexpr (D > 1) r2 += d1sq;
           if constexpr (D > 2) r2 += d2sq;
-          const double w = scale * K::profile(std::sqrt(r2) / e);
-          const double wn = an * w, wd = bd * w;
-          nrow[i] += w == 0 ? 0.0 : wn;
-          drow[i] += w == 0 ? 0.0 : wd;
+          const Real q = lanes::sqrt(r2) / e;
+          Real profile;
+          if constexpr (requires { K::profile(q); }) {
+            profile = K::profile(q);
+          } else {  // a profile of one value only (std::exp): lane by lane
+            profile = lanes::from_lanes<Real>([&](int l) { return K::profile(q[l]); });
+          }
+          const Real w = scale * profile;
+          const Real wn = an * w, wd = bd * w;
+          const auto none = w == 0;
+          lanes::store(nrow + i, lanes::load_or_zero(nrow + i, m) + (none ? Real{} : wn), m);
+          lanes::store(drow + i, lanes::load_or_zero(drow + i, m) + (none ? Real{} : wd), m);
         }
       } else {
         for (std::ptrdiff_t i = i0; i <= i1; ++i) {

@@ -4,7 +4,8 @@
 //   Kernel::support             half-width of the support in units of eps
 //   Kernel::value<D>(dx, eps)   zeta_eps at displacement dx
 //   Kernel::radial              true when value = scale<D>(eps) * profile(|dx| / eps)
-// Radial kernels use q = |dx| / eps; M4' is a tensor product of its 1D profile.
+// Radial kernels use q = |dx| / eps; M4' is a tensor product of its 1D profile. The
+// polynomial profiles also take a vector of q (lanes.hpp), lane by lane the same operations.
 #include <cmath>
 #include <numbers>
 #include <string_view>
@@ -28,11 +29,13 @@ struct M4Kernel {
   static constexpr bool radial = true;
   static constexpr double support = 2.0;
   static constexpr const char* name = "m4";
-  static double profile(double q) {
+  /// R: double, or a vector of doubles (lanes.hpp) for the scatter's rows, same bits.
+  template <class R>
+  static R profile(R q) {
     // Both pieces evaluated, then selected: a form the compiler vectorises (same values).
-    const double inner = 1 - 1.5 * q * q + 0.75 * q * q * q;
-    const double outer = 0.25 * (2 - q) * (2 - q) * (2 - q);
-    return q < 1 ? inner : q < 2 ? outer : 0.0;
+    const R inner = 1 - 1.5 * q * q + 0.75 * q * q * q;
+    const R outer = 0.25 * (2 - q) * (2 - q) * (2 - q);
+    return q < 1 ? inner : (q < 2 ? outer : R{});
   }
   template <int D>
   static constexpr double normalisation() {
@@ -54,10 +57,11 @@ struct WendlandC2Kernel {
   static constexpr bool radial = true;
   static constexpr double support = 2.0;
   static constexpr const char* name = "wendland_c2";
-  static double profile(double q) {
-    const double t = 1 - 0.5 * q, t2 = t * t;
-    const double inside = t2 * t2 * (2 * q + 1);
-    return q < 2 ? inside : 0.0;  // evaluated, then selected: vectorises
+  template <class R>  // double, or a vector of doubles
+  static R profile(R q) {
+    const R t = 1 - 0.5 * q, t2 = t * t;
+    const R inside = t2 * t2 * (2 * q + 1);
+    return q < 2 ? inside : R{};  // evaluated, then selected: vectorises
   }
   template <int D>
   static constexpr double normalisation() {
@@ -79,10 +83,11 @@ struct WendlandC4Kernel {
   static constexpr bool radial = true;
   static constexpr double support = 2.0;
   static constexpr const char* name = "wendland_c4";
-  static double profile(double q) {
-    const double t = 1 - 0.5 * q, t2 = t * t;
-    const double inside = t2 * t2 * t2 * (35.0 / 12.0 * q * q + 3 * q + 1);
-    return q < 2 ? inside : 0.0;  // evaluated, then selected: vectorises
+  template <class R>  // double, or a vector of doubles
+  static R profile(R q) {
+    const R t = 1 - 0.5 * q, t2 = t * t;
+    const R inside = t2 * t2 * t2 * (35.0 / 12.0 * q * q + 3 * q + 1);
+    return q < 2 ? inside : R{};  // evaluated, then selected: vectorises
   }
   template <int D>
   static constexpr double normalisation() {

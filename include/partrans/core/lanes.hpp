@@ -13,9 +13,10 @@
 #include <type_traits>
 #include <utility>
 
-#if defined(__AVX512F__)
+#if defined(__SSE2__)
 #include <immintrin.h>
 #endif
+#include <cmath>
 
 namespace partrans::lanes {
 
@@ -61,13 +62,60 @@ inline Real load(const double* p, std::ptrdiff_t m) {
   return r;
 }
 
-/// The first m lanes into p[0 .. m).
+/// p[0 .. m) into the first m lanes (1 <= m <= width), the other lanes zero; reads nothing
+/// past p[m - 1] (one masked load with AVX-512).
+inline Real load_or_zero(const double* p, std::ptrdiff_t m) {
+  Real r{};
+  if (m == width) {
+    std::memcpy(&r, p, sizeof r);
+  } else {
+#if defined(__AVX512F__)
+    const __m512d v = _mm512_maskz_loadu_pd(static_cast<__mmask8>((1u << m) - 1), p);
+    std::memcpy(&r, &v, sizeof r);
+#else
+    for (std::ptrdiff_t q = 0; q < m; ++q) r[q] = p[q];
+#endif
+  }
+  return r;
+}
+
+/// The first m lanes into p[0 .. m) (one masked store with AVX-512).
 inline void store(double* p, const Real& v, std::ptrdiff_t m) {
   if (m == width) {
     std::memcpy(p, &v, sizeof v);
   } else {
+#if defined(__AVX512F__)
+    __m512d x;
+    std::memcpy(&x, &v, sizeof v);
+    _mm512_mask_storeu_pd(p, static_cast<__mmask8>((1u << m) - 1), x);
+#else
     for (std::ptrdiff_t q = 0; q < m; ++q) p[q] = v[q];
+#endif
   }
+}
+
+/// The square root of each lane, correctly rounded as std::sqrt is.
+inline Real sqrt(const Real& x) {
+  Real r;
+#if defined(__AVX512F__)
+  __m512d v;
+  std::memcpy(&v, &x, sizeof x);
+  v = _mm512_maskz_sqrt_pd(static_cast<__mmask8>(0xff), v);  // _mm512_sqrt_pd warns in GCC 12
+  std::memcpy(&r, &v, sizeof r);
+#elif defined(__AVX__)
+  __m256d v;
+  std::memcpy(&v, &x, sizeof x);
+  v = _mm256_sqrt_pd(v);
+  std::memcpy(&r, &v, sizeof r);
+#elif defined(__SSE2__)
+  __m128d v;
+  std::memcpy(&v, &x, sizeof x);
+  v = _mm_sqrt_pd(v);
+  std::memcpy(&r, &v, sizeof r);
+#else
+  for (int q = 0; q < width; ++q) r[q] = std::sqrt(x[q]);
+#endif
+  return r;
 }
 
 /// base[at[q]] in lane q, converted to double (base may hold float). A gather instruction
