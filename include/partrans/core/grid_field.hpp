@@ -3,8 +3,8 @@
 // sequence of snapshots with times, linear in time between them.
 #include <algorithm>
 #include <bit>
-#include <cstdint>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 #include <memory>
 #include <string>
@@ -99,9 +99,11 @@ public:
       // point inside the period wraps to itself without a division and a floor.
       no_wrap_below_[a] = (ax.last() - ax.first()) * (1 - 0x1p-50);
       equispaced_nodes_[a] = ax.is_uniform();
-      for (std::size_t i = 0; i + 1 < ax.size(); ++i)
-        if (std::bit_cast<std::uint64_t>(ax.node(i)) != std::bit_cast<std::uint64_t>(ax.first() + double(i) * ax.spacing()))
+      for (std::size_t i = 0; i + 1 < ax.size(); ++i) {
+        const double formula = ax.first() + double(i) * ax.spacing();
+        if (std::bit_cast<std::uint64_t>(ax.node(i)) != std::bit_cast<std::uint64_t>(formula))
           equispaced_nodes_[a] = false;
+      }
     }
   }
 

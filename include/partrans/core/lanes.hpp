@@ -3,10 +3,12 @@
 // AVX-512, 4 with AVX, 2 otherwise) or of indices, through the GCC/Clang vector extensions.
 // The gridded RK4 step (grid_field.hpp) runs its points through the arithmetic in these,
 // so that each quantity of a block stays in a register instead of going through an array in
-// memory between loops. Every operation is the scalar operation lane by lane (+, -, *, / and
+// memory between loops; the scatter (grid_scatter.hpp) runs a row of nodes through them.
+// Every operation is the scalar operation lane by lane (+, -, *, /, square roots and
 // comparisons are exact IEEE operations on each lane, and the build does not contract
 // multiply-adds), so a lane gives the bits of the scalar code at any width.
 #include <array>
+#include <cmath>
 #include <cstddef>
 #include <cstdint>
 #include <cstring>
@@ -16,7 +18,6 @@
 #if defined(__SSE2__)
 #include <immintrin.h>
 #endif
-#include <cmath>
 
 namespace partrans::lanes {
 
