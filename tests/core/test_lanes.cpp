@@ -81,10 +81,11 @@ TEST(Lanes, SquareRootIsTheCorrectlyRoundedOne) {
   const double nan = std::numeric_limits<double>::quiet_NaN();
   const std::vector<double> x{0.0, -0.0, 2.0, 1e-310, 3.0, 1e300, 0.1, 7.0};
   for (std::size_t first = 0; first < x.size(); first += std::size_t(lanes::width)) {
-    const lanes::Real r = lanes::sqrt(lanes::load(x.data() + first, std::min<std::ptrdiff_t>(lanes::width, std::ptrdiff_t(x.size() - first))));
-    for (int q = 0; q < lanes::width && first + std::size_t(q) < x.size(); ++q) {
-      const double expected = std::sqrt(x[first + std::size_t(q)]);
-      EXPECT_EQ(std::bit_cast<std::uint64_t>(r[q]), std::bit_cast<std::uint64_t>(expected)) << x[first + std::size_t(q)];
+    const auto m = std::min<std::ptrdiff_t>(lanes::width, std::ptrdiff_t(x.size() - first));
+    const lanes::Real r = lanes::sqrt(lanes::load(x.data() + first, m));
+    for (std::ptrdiff_t q = 0; q < m; ++q) {
+      const double xq = x[first + std::size_t(q)];
+      EXPECT_EQ(std::bit_cast<std::uint64_t>(r[q]), std::bit_cast<std::uint64_t>(std::sqrt(xq))) << xq;
     }
   }
   EXPECT_TRUE(std::isnan(lanes::sqrt(lanes::splat(-1.0))[0]));
@@ -213,12 +214,12 @@ TEST(Lanes, UniformAxesGiveTheBitsOfTheirNodes) {
   const Axis read = Axis::from_nodes(nodes);
   ASSERT_TRUE(read.is_uniform());
   bool off = false;
-  for (std::size_t i = 0; i + 1 < read.size(); ++i) off = off || read.node(i) != read.first() + double(i) * read.spacing();
+  for (std::size_t i = 0; i + 1 < read.size(); ++i)
+    off = off || read.node(i) != read.first() + double(i) * read.spacing();
   ASSERT_TRUE(off) << "the test needs nodes that are not the spacing formula's";
   const Axis made = Axis::uniform(0.1, 0.9, 12);
   ASSERT_NE(made.last(), made.first() + 11 * made.spacing()) << "the test needs a last node off the formula";
-  const Grid<3> g(std::array<Axis, 3>{made, read,
-                                      Axis::uniform(box.lower[2], box.upper[2], 9)});
+  const Grid<3> g(std::array<Axis, 3>{made, read, Axis::uniform(box.lower[2], box.upper[2], 9)});
   ParticleStore<3> start;
   for (int k = 0; k < 77; ++k)
     start.add({-0.05 + 1.1 * std::fmod(k * 0.618034, 1.0), -0.05 + 1.1 * std::fmod(k * 0.41421, 1.0),

@@ -2,8 +2,8 @@
 // Kernel sums onto the nodes of a tensor grid by scattering from the particles:
 //   num[i] = sum_p a(p) zeta(x_i - x_p),   den[i] = sum_p b(p) zeta(x_i - x_p).
 // Each particle visits only the box of nodes around it that its support can reach, with the
-// kernel evaluated along contiguous rows of nodes in vector lanes (lanes.hpp), instead of
-// every target searching the particles of its neighbouring cells.
+// kernel evaluated along contiguous rows of nodes (radial kernels in vector lanes, lanes.hpp),
+// instead of every target searching the particles of its neighbouring cells.
 //
 // Threads never write the same node at the same time, and every node receives its terms in
 // the same order whatever the thread count: the grid is cut into tiles at least as wide as a
