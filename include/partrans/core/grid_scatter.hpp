@@ -26,6 +26,7 @@
 #include "partrans/core/grid.hpp"
 #include "partrans/core/lanes.hpp"
 #include "partrans/core/particles.hpp"
+#include "partrans/core/scratch_array.hpp"
 
 namespace partrans {
 
@@ -118,15 +119,16 @@ void scatter_to_grid(const ParticleStore<D>& particles, const Grid<D>& grid, dou
   };
 
   // Entries (particle * images + image) listed tile by tile, in store order inside a tile:
-  // a counting sort over contiguous chunks of particles, one chunk per thread.
+  // a counting sort over contiguous chunks of particles, one chunk per thread. Each chunk
+  // counts in a row of its own (chunk_first[c * tile_count + t]): counters of two chunks side
+  // by side would share cache lines that both threads write.
   const std::size_t n = particles.size();
   const int chunks = std::max(1, std::min<int>(omp_get_max_threads(), static_cast<int>(n / 4096) + 1));
-  std::vector<std::size_t> start(static_cast<std::size_t>(chunks) * tile_count + 1, 0);
+  std::vector<std::size_t> chunk_first(static_cast<std::size_t>(chunks) * tile_count, 0);
   auto chunk_range = [&](int c) {
     return std::pair<std::size_t, std::size_t>{n * std::size_t(c) / std::size_t(chunks),
                                                n * std::size_t(c + 1) / std::size_t(chunks)};
   };
-  // Tile-major counters: start[t * chunks + c + 1] counts chunk c's entries in tile t.
   auto for_each_entry = [&](int c, auto&& f) {
     const auto [p0, p1] = chunk_range(c);
     std::array<std::ptrdiff_t, D> first, last;
@@ -136,15 +138,28 @@ void scatter_to_grid(const ParticleStore<D>& particles, const Grid<D>& grid, dou
         if (box_of(image_point(p, image), first, last, t)) f(p * std::size_t(images) + std::size_t(image), t);
   };
 #pragma omp parallel for schedule(static, 1) num_threads(chunks)
-  for (int c = 0; c < chunks; ++c)
-    for_each_entry(c, [&](std::size_t, std::size_t t) { ++start[t * std::size_t(chunks) + std::size_t(c) + 1]; });
-  for (std::size_t k = 1; k < start.size(); ++k) start[k] += start[k - 1];
-  std::vector<std::size_t> entries(start.back());
-  {
-    std::vector<std::size_t> fill(start.begin(), start.end() - 1);
+  for (int c = 0; c < chunks; ++c) {
+    std::size_t* count = chunk_first.data() + std::size_t(c) * tile_count;
+    for_each_entry(c, [&](std::size_t, std::size_t t) { ++count[t]; });
+  }
+  // start[t]: tile t's first entry; then chunk_first[c * tile_count + t]: chunk c's first
+  // entry in tile t (tile by tile, chunk by chunk inside a tile).
+  std::vector<std::size_t> start(tile_count + 1);
+  std::size_t total = 0;
+  for (std::size_t t = 0; t < tile_count; ++t) {
+    start[t] = total;
+    for (int c = 0; c < chunks; ++c) {
+      std::size_t& k = chunk_first[std::size_t(c) * tile_count + t];
+      total += std::exchange(k, total);
+    }
+  }
+  start[tile_count] = total;
+  // Not zeroed: every entry is written by the fill, whose threads also touch the pages first.
+  ScratchArray<std::size_t> entries(total);
 #pragma omp parallel for schedule(static, 1) num_threads(chunks)
-    for (int c = 0; c < chunks; ++c)
-      for_each_entry(c, [&](std::size_t e, std::size_t t) { entries[fill[t * std::size_t(chunks) + std::size_t(c)]++] = e; });
+  for (int c = 0; c < chunks; ++c) {
+    std::size_t* fill = chunk_first.data() + std::size_t(c) * tile_count;
+    for_each_entry(c, [&](std::size_t e, std::size_t t) { entries[fill[t]++] = e; });
   }
 
   std::array<const double*, D> node{};
@@ -231,10 +246,17 @@ void scatter_to_grid(const ParticleStore<D>& particles, const Grid<D>& grid, dou
 
   // Colour sweeps: tiles whose index parities equal the colour's bits. Inside a sweep the
   // tiles are independent, so their order changes no value: the busiest go first, which
-  // balances the threads when the particles crowd into a few tiles (a jet, a plume).
-  std::vector<std::size_t> sweep;
+  // balances the threads when the particles crowd into a few tiles (a jet, a plume). The
+  // list is then dealt into one interleaved part per thread (the first tile of each part,
+  // then the second of each, ...), so that tiles handed out one after the other are far
+  // apart: two tiles of a colour next to each other along axis 0 write rows that can share
+  // a cache line, which two threads would pass back and forth (10^7 particles onto 128^3
+  // nodes ran no faster on 2 threads than on 1). A thread taking every other tile still
+  // goes through neighbouring tiles, whose particles and nodes stay in its cache.
+  std::vector<std::size_t> sweep, dealt;
   sweep.reserve(tile_count / 2 + 1);
-  auto entries_in = [&](std::size_t t) { return start[(t + 1) * std::size_t(chunks)] - start[t * std::size_t(chunks)]; };
+  const auto threads = static_cast<std::size_t>(omp_get_max_threads());
+  auto entries_in = [&](std::size_t t) { return start[t + 1] - start[t]; };
   for (int colour = 0; colour < (1 << D); ++colour) {
     sweep.clear();
     for (std::size_t t = 0; t < tile_count; ++t) {
@@ -248,11 +270,18 @@ void scatter_to_grid(const ParticleStore<D>& particles, const Grid<D>& grid, dou
     }
     std::stable_sort(sweep.begin(), sweep.end(),
                      [&](std::size_t l, std::size_t r) { return entries_in(l) > entries_in(r); });
+    if (threads > 1) {
+      const std::size_t len = sweep.size(), part = (len + threads - 1) / threads;
+      dealt.clear();
+      for (std::size_t k = 0; k < part; ++k)
+        for (std::size_t r = 0; r < threads; ++r)
+          if (r * part + k < len) dealt.push_back(sweep[r * part + k]);
+      sweep.swap(dealt);
+    }
 #pragma omp parallel for schedule(dynamic, 1)
     for (std::ptrdiff_t m = 0; m < static_cast<std::ptrdiff_t>(sweep.size()); ++m) {
       const std::size_t t = sweep[static_cast<std::size_t>(m)];
-      const std::size_t begin = start[t * std::size_t(chunks)], end = start[(t + 1) * std::size_t(chunks)];
-      for (std::size_t k = begin; k < end; ++k) deposit(entries[k]);
+      for (std::size_t k = start[t]; k < start[t + 1]; ++k) deposit(entries[k]);
     }
   }
 }
