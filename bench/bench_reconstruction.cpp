@@ -2,7 +2,9 @@
 //   build/bin/partrans_bench --benchmark_filter=Reconstruct
 // Particles on a lattice of spacing h filling [0, 2 pi]^3 (100 per axis: 10^6 particles;
 // 215 per axis: 9.9 x 10^6), carrying a smooth concentration; output grid of `nodes` per axis
-// over the same box (nodes on the faces), epsilon = 1.5 h, no periodic images.
+// over the same box (nodes on the faces), epsilon = 1.5 h, no periodic images. Each
+// reconstruction goes into the same Reconstruction (reconstruct_into), as the repeated ones of
+// a run do (time average, outputs); one untimed reconstruction first allocates its arrays.
 //
 // Counters:
 //   kernel_evals_per_s   particle-node pairs within the kernel's support (|x_i - x_p| < 2 eps)
@@ -95,8 +97,10 @@ void run(benchmark::State& state, Method method, KernelType kernel) {
   opt.kernel = kernel;
   opt.epsilon = eps_over_h * box.extent(0) / double(per_axis);
   const PairCount pairs = count_pairs(particles, grid, opt.epsilon);
+  Reconstruction r;
+  reconstruct_into<3>(particles, GridTargets<3>{grid}, opt, r);
   for (auto _ : state) {
-    auto r = reconstruct<3>(particles, GridTargets<3>{grid}, opt);
+    reconstruct_into<3>(particles, GridTargets<3>{grid}, opt, r);
     benchmark::DoNotOptimize(r.concentration.data());
   }
   using benchmark::Counter;

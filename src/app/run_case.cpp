@@ -462,6 +462,7 @@ RunSummary run(const CaseConfig& c, const RunOptions& options) {
   auto note = [&](const std::string& file) {
     if (std::find(summary.files.begin(), summary.files.end(), file) == summary.files.end()) summary.files.push_back(file);
   };
+  Reconstruction field_sample;  // the output grid's sums, reused by every reconstruction
   auto write_outputs = [&](std::size_t step, double t) {
     const std::string tag = fmt::format("{:06d}", step);
     if (c.output.particles) {
@@ -472,7 +473,8 @@ RunSummary run(const CaseConfig& c, const RunOptions& options) {
       note(name), note("particles.pvd");
     }
     if (c.output.fields) {
-      const auto rec = reconstruct<D>(transport.particles(), GridTargets<D>{out_grid}, ropt);
+      reconstruct_into<D>(transport.particles(), GridTargets<D>{out_grid}, ropt, field_sample);
+      const Reconstruction& rec = field_sample;
       const std::string name = "field_" + tag + ".vti";
       std::vector<io::NamedArray> arrays = {{"concentration", &rec.concentration, 1}, {"density", &rec.density, 1}};
       std::vector<double> mean;
@@ -524,7 +526,8 @@ RunSummary run(const CaseConfig& c, const RunOptions& options) {
     const StepReport report = transport.step(t0, dt);
     ledger_row(s, t1, report);
     if (average && t1 >= c.average.start - 1e-9 * dt && since_average++ % c.average.every == 0) {
-      average->add(reconstruct<D>(transport.particles(), GridTargets<D>{out_grid}, ropt).concentration);
+      reconstruct_into<D>(transport.particles(), GridTargets<D>{out_grid}, ropt, field_sample);
+      average->add(field_sample.concentration);
       if (c.average.steady_tolerance > 0 && average->window_change() < c.average.steady_tolerance) {
         summary.steady = true;
         summary.steady_time = t1;

@@ -256,6 +256,32 @@ TEST(Reconstruction, GridAndPointTargetsAgree) {
   }
 }
 
+// reconstruct_into overwrites arrays of the right size in place (the sums are zeroed first)
+// and replaces arrays of another size: either way the bits of a fresh reconstruction.
+TEST(Reconstruction, IntoAUsedResultGivesTheBitsOfAFreshOne) {
+  std::mt19937 rng(37);
+  const auto ps = irregular_cloud<3>({{0, 0, 0}, {1, 1, 1}}, 0.08, 1.5, rng);
+  const Grid<3> g = Grid<3>::uniform({{0, 0, 0}, {1, 1, 1}}, {13, 11, 9});
+  std::vector<Vec<3>> pts;
+  for (std::size_t i = 0; i < g.node_count(); i += 7) pts.push_back(g.node(i));
+  for (Method m : {Method::plain, Method::rsf}) {
+    const auto o = options<3>(m, KernelType::m4, 0.1);
+    const auto grid_fresh = reconstruct<3>(ps, GridTargets<3>{g}, o);
+    const auto points_fresh = reconstruct<3>(ps, PointTargets<3>{pts}, o);
+    Reconstruction reused;
+    reused.concentration.assign(g.node_count(), 7.0);  // right size, stale values
+    reused.density.assign(3, -1.0);                     // wrong size
+    for (int round = 0; round < 2; ++round) {
+      reconstruct_into<3>(ps, GridTargets<3>{g}, o, reused);
+      ASSERT_EQ(reused.concentration, grid_fresh.concentration) << "grid, round " << round;
+      ASSERT_EQ(reused.density, grid_fresh.density) << "grid, round " << round;
+    }
+    reconstruct_into<3>(ps, PointTargets<3>{pts}, o, reused);  // from the grid's size to the points'
+    EXPECT_EQ(reused.concentration, points_fresh.concentration);
+    EXPECT_EQ(reused.density, points_fresh.density);
+  }
+}
+
 TEST(Reconstruction, RejectsNonPositiveEpsilon) {
   ParticleStore<1> ps;
   ps.add({0.5}, 0.1, 1);

@@ -66,18 +66,31 @@ inline std::size_t most_nodes_within(const Axis& axis, double width) {
   return most;
 }
 
+/// v holding n zeros: zeroed in place by the threads when it already has n values (no
+/// allocation, no page faults), else allocated.
+inline void zeroed(std::vector<double>& v, std::size_t n) {
+  if (v.size() != n) {
+    v.assign(n, 0.0);
+    return;
+  }
+  double* p = v.data();
+  const auto m = static_cast<std::ptrdiff_t>(n);
+#pragma omp parallel for schedule(static)
+  for (std::ptrdiff_t i = 0; i < m; ++i) p[i] = 0.0;
+}
+
 }  // namespace detail
 
 /// Adds the kernel sums of `particles` (and of their periodic images, shifted by a period
 /// along each axis with `periodic[a]`) onto `num` and `den`, which hold one value per node of
-/// `grid` and are overwritten. K is a kernel type of kernels.hpp; A and B map a particle
-/// index to its numerator and denominator weights.
+/// `grid` and are overwritten (in place when they have that size already). K is a kernel
+/// type of kernels.hpp; A and B map a particle index to its numerator and denominator weights.
 template <int D, class K, class A, class B>
 void scatter_to_grid(const ParticleStore<D>& particles, const Grid<D>& grid, double eps,
                      const std::array<bool, 3>& periodic, const std::array<double, 3>& period, A&& a, B&& b,
                      std::vector<double>& num, std::vector<double>& den) {
-  num.assign(grid.node_count(), 0.0);
-  den.assign(grid.node_count(), 0.0);
+  detail::zeroed(num, grid.node_count());
+  detail::zeroed(den, grid.node_count());
   // Boxes are widened by a relative 1e-12 so that no node the kernel's own test would accept
   // is missed by rounding; nodes outside the support add an exact zero.
   const double reach = K::support * eps * (1 + 1e-12);

@@ -63,8 +63,8 @@ void gather(const ParticleStore<D>& particles, const CellList<D>& cells, const T
             const ReconstructionOptions& opt, A&& a, B&& b, std::vector<double>& num, std::vector<double>& den) {
   const double radius = K::support * opt.epsilon;
   const auto n = static_cast<std::ptrdiff_t>(targets.size());
-  num.assign(targets.size(), 0.0);
-  den.assign(targets.size(), 0.0);
+  num.resize(targets.size());  // every value is assigned below
+  den.resize(targets.size());
 #pragma omp parallel for schedule(dynamic, 256)
   for (std::ptrdiff_t i = 0; i < n; ++i) {
     const Vec<D> x = targets.point(static_cast<std::size_t>(i));
@@ -132,12 +132,14 @@ template <int D>
 struct is_grid_targets<GridTargets<D>> : std::true_type {};
 }  // namespace detail
 
-/// Reconstructs at `targets.size()` points given by `targets.point(i)` (a Vec<D>).
+/// Reconstructs at `targets.size()` points given by `targets.point(i)` (a Vec<D>) into `out`.
+/// Arrays of `out` that already hold one value per target are overwritten in place: repeated
+/// reconstructions onto one grid (a time average, outputs) then allocate nothing, and the
+/// memory of large grids is not handed back and faulted in again at every call.
 template <int D, class Targets>
-Reconstruction reconstruct(const ParticleStore<D>& particles, const Targets& targets,
-                           const ReconstructionOptions& opt) {
+void reconstruct_into(const ParticleStore<D>& particles, const Targets& targets, const ReconstructionOptions& opt,
+                      Reconstruction& out) {
   PARTRANS_REQUIRE(opt.epsilon > 0, ConfigError, "reconstruct: epsilon must be positive");
-  Reconstruction out;
   with_kernel(opt.kernel, [&](auto kernel) {
     using K = decltype(kernel);
     std::optional<CellList<D>> cells;  // built only for gathers
@@ -152,7 +154,7 @@ Reconstruction reconstruct(const ParticleStore<D>& particles, const Targets& tar
         detail::gather<D, K>(particles, cell_list(), targets, opt, a, b, num, den);
     };
     const bool renormalise = uses_rsf(opt.method);
-    std::vector<double> num;
+    std::vector<double>& num = out.concentration;  // the numerator sums, divided in place below
     if (renormalise && opt.volumes == VolumeSource::kernel) {
       // Volumes from the particle distribution: 1 / (number density at each particle).
       std::vector<double> ones, density;
@@ -168,10 +170,21 @@ Reconstruction reconstruct(const ParticleStore<D>& particles, const Targets& tar
            [&](std::size_t p) { return current_volume ? std::exp(particles.log_volume[p]) : particles.nominal_volume[p]; },
            num, out.density);
     }
-    out.concentration.resize(num.size());
-    for (std::size_t i = 0; i < num.size(); ++i)
-      out.concentration[i] = renormalise ? (out.density[i] > opt.rsf_floor ? num[i] / out.density[i] : 0.0) : num[i];
+    if (renormalise) {
+      const auto n = static_cast<std::ptrdiff_t>(num.size());
+      const double* den = out.density.data();
+#pragma omp parallel for schedule(static)
+      for (std::ptrdiff_t i = 0; i < n; ++i) num[i] = den[i] > opt.rsf_floor ? num[i] / den[i] : 0.0;
+    }
   });
+}
+
+/// Reconstructs at `targets.size()` points given by `targets.point(i)` (a Vec<D>).
+template <int D, class Targets>
+Reconstruction reconstruct(const ParticleStore<D>& particles, const Targets& targets,
+                           const ReconstructionOptions& opt) {
+  Reconstruction out;
+  reconstruct_into<D>(particles, targets, opt, out);
   return out;
 }
 
