@@ -399,6 +399,8 @@ RunSummary run(const CaseConfig& c, const RunOptions& options) {
   ropt.rsf_floor = rc.rsf_floor;
   ropt.volumes = rc.volumes == "kernel" ? VolumeSource::kernel : VolumeSource::particle;
   for (int a = 0; a < D; ++a) ropt.periodic[a] = periodic[a], ropt.period[a] = domain.extent(a);
+  ReconstructionOptions average_ropt = ropt;
+  average_ropt.density = false;  // the average is of the concentration alone
 
   const Box<D> out_box = rc.lower.empty() ? domain : make_box<D>(rc.lower, rc.upper);
   std::array<std::size_t, D> out_shape{};
@@ -526,7 +528,7 @@ RunSummary run(const CaseConfig& c, const RunOptions& options) {
     const StepReport report = transport.step(t0, dt);
     ledger_row(s, t1, report);
     if (average && t1 >= c.average.start - 1e-9 * dt && since_average++ % c.average.every == 0) {
-      reconstruct_into<D>(transport.particles(), GridTargets<D>{out_grid}, ropt, field_sample);
+      reconstruct_into<D>(transport.particles(), GridTargets<D>{out_grid}, average_ropt, field_sample);
       average->add(field_sample.concentration);
       if (c.average.steady_tolerance > 0 && average->window_change() < c.average.steady_tolerance) {
         summary.steady = true;

@@ -158,6 +158,35 @@ TEST(GridScatter, SameBitsForAnyThreadCount) {
   omp_set_num_threads(saved);
 }
 
+// The numerator alone skips the particles of zero weight: the same bits as the numerator of
+// the full scatter, with weights of +0 and -0 among the others (which start from a +0 sum
+// and cannot change it), periodic images and several threads.
+TEST(GridScatter, NumeratorAloneHasTheBitsOfTheFullScatter) {
+  std::mt19937 rng(84);
+  const Box<3> box{{0, 0, 0}, {1, 1, 1}};
+  auto ps = cloud<3>(box, 0.1, 6000, rng);
+  for (std::size_t p = 0; p < ps.size(); ++p)
+    if (p % 3 != 0) ps.weight[p] = p % 2 ? 0.0 : -0.0;  // two thirds carry no tracer
+  const Grid<3> g = Grid<3>::uniform(box, {29, 23, 19});
+  const int saved = omp_get_max_threads();
+  for (int threads : {1, 2, 3}) {
+    omp_set_num_threads(threads);
+    for (std::array<bool, 3> periodic : {std::array<bool, 3>{}, std::array<bool, 3>{true, false, true}}) {
+      const std::array<double, 3> period{1, 1, 1};
+      const auto full = scatter<3, M4Kernel>(ps, g, 0.05, periodic, period);
+      std::vector<double> num(5, 3.0);  // stale, of another size
+      scatter_numerator_to_grid<3, M4Kernel>(ps, g, 0.05, periodic, period,
+                                             [&](std::size_t p) { return ps.weight[p]; }, num);
+      ASSERT_EQ(num.size(), full.num.size());
+      for (std::size_t i = 0; i < num.size(); ++i) {
+        ASSERT_EQ(std::signbit(num[i]), std::signbit(full.num[i])) << threads << " threads, node " << i;
+        ASSERT_EQ(num[i], full.num[i]) << threads << " threads, node " << i;
+      }
+    }
+  }
+  omp_set_num_threads(saved);
+}
+
 TEST(GridScatter, AWeightThatIsNotFiniteStaysInsideItsSupport) {
   ParticleStore<2> ps;
   ps.add({0.5, 0.5}, 1.0, 0.0);

@@ -282,6 +282,35 @@ TEST(Reconstruction, IntoAUsedResultGivesTheBitsOfAFreshOne) {
   }
 }
 
+// density = false: plain and relax leave the density empty and give the concentration's bits
+// (onto a grid they skip the particles without tracer); the rsf methods, which divide by the
+// density, ignore the flag.
+TEST(Reconstruction, ConcentrationAloneHasTheBitsOfTheFullReconstruction) {
+  std::mt19937 rng(38);
+  auto ps = irregular_cloud<2>({{0, 0}, {1, 1}}, 0.04, 1.0, rng);
+  for (std::size_t p = 0; p < ps.size(); p += 2) ps.weight[p] = 0;  // half of them clean fluid
+  const Grid<2> g = Grid<2>::uniform({{0, 0}, {1, 1}}, {31, 27});
+  std::vector<Vec<2>> pts;
+  for (std::size_t i = 0; i < g.node_count(); i += 5) pts.push_back(g.node(i));
+  for (Method m : {Method::plain, Method::rsf, Method::relax, Method::rsf_relax}) {
+    auto o = options<2>(m, KernelType::wendland_c2, 0.06);
+    const auto grid_full = reconstruct<2>(ps, GridTargets<2>{g}, o);
+    const auto points_full = reconstruct<2>(ps, PointTargets<2>{pts}, o);
+    o.density = false;
+    const auto grid_alone = reconstruct<2>(ps, GridTargets<2>{g}, o);
+    const auto points_alone = reconstruct<2>(ps, PointTargets<2>{pts}, o);
+    EXPECT_EQ(grid_alone.concentration, grid_full.concentration) << "method " << int(m);
+    EXPECT_EQ(points_alone.concentration, points_full.concentration) << "method " << int(m);
+    if (!uses_rsf(m)) {
+      EXPECT_TRUE(grid_alone.density.empty());
+      EXPECT_TRUE(points_alone.density.empty());
+    } else {
+      EXPECT_EQ(grid_alone.density, grid_full.density);
+      EXPECT_EQ(points_alone.density, points_full.density);
+    }
+  }
+}
+
 TEST(Reconstruction, RejectsNonPositiveEpsilon) {
   ParticleStore<1> ps;
   ps.add({0.5}, 0.1, 1);

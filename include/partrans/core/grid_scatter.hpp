@@ -79,18 +79,12 @@ inline void zeroed(std::vector<double>& v, std::size_t n) {
   for (std::ptrdiff_t i = 0; i < m; ++i) p[i] = 0.0;
 }
 
-}  // namespace detail
-
-/// Adds the kernel sums of `particles` (and of their periodic images, shifted by a period
-/// along each axis with `periodic[a]`) onto `num` and `den`, which hold one value per node of
-/// `grid` and are overwritten (in place when they have that size already). K is a kernel
-/// type of kernels.hpp; A and B map a particle index to its numerator and denominator weights.
-template <int D, class K, class A, class B>
-void scatter_to_grid(const ParticleStore<D>& particles, const Grid<D>& grid, double eps,
-                     const std::array<bool, 3>& periodic, const std::array<double, 3>& period, A&& a, B&& b,
-                     std::vector<double>& num, std::vector<double>& den) {
-  detail::zeroed(num, grid.node_count());
-  detail::zeroed(den, grid.node_count());
+/// scatter_to_grid, and scatter_numerator_to_grid without `den` (WithDen false).
+template <int D, class K, bool WithDen, class A, class B>
+void scatter(const ParticleStore<D>& particles, const Grid<D>& grid, double eps, const std::array<bool, 3>& periodic,
+             const std::array<double, 3>& period, A&& a, B&& b, std::vector<double>& num, std::vector<double>* den) {
+  zeroed(num, grid.node_count());
+  if constexpr (WithDen) zeroed(*den, grid.node_count());
   // Boxes are widened by a relative 1e-12 so that no node the kernel's own test would accept
   // is missed by rounding; nodes outside the support add an exact zero.
   const double reach = K::support * eps * (1 + 1e-12);
@@ -146,9 +140,12 @@ void scatter_to_grid(const ParticleStore<D>& particles, const Grid<D>& grid, dou
     const auto [p0, p1] = chunk_range(c);
     std::array<std::ptrdiff_t, D> first, last;
     std::size_t t;
-    for (std::size_t p = p0; p < p1; ++p)
+    for (std::size_t p = p0; p < p1; ++p) {
+      if constexpr (!WithDen)
+        if (a(p) == 0) continue;  // adds only zeros to num (see scatter_numerator_to_grid)
       for (int image = 0; image < images; ++image)
         if (box_of(image_point(p, image), first, last, t)) f(p * std::size_t(images) + std::size_t(image), t);
+    }
   };
 #pragma omp parallel for schedule(static, 1) num_threads(chunks)
   for (int c = 0; c < chunks; ++c) {
@@ -187,7 +184,7 @@ void scatter_to_grid(const ParticleStore<D>& particles, const Grid<D>& grid, dou
     std::array<std::ptrdiff_t, D> first, last;
     std::size_t t;
     box_of(x, first, last, t);
-    const double ap = a(p), bp = b(p);
+    const double ap = a(p), bp = WithDen ? b(p) : 0.0;
     // One row along axis 0 at offsets d1, d2 along the other axes; the squared distance is
     // summed in the order of norm(), ((dx0^2 + dx1^2) + dx2^2), for the bits of value().
     // A term whose kernel value is zero is skipped, as in the gather (a weight that is not
@@ -195,7 +192,7 @@ void scatter_to_grid(const ParticleStore<D>& particles, const Grid<D>& grid, dou
     auto row = [&](std::ptrdiff_t offset, double d1, double d2) {
       // Everything the loop reads is a local copy, so that the compiler sees no aliasing.
       double* __restrict nrow = num.data() + offset;
-      double* __restrict drow = den.data() + offset;
+      double* __restrict drow = WithDen ? den->data() + offset : nullptr;
       const double* __restrict x0 = node[0];
       const std::ptrdiff_t i0 = first[0], i1 = last[0];
       const double xp = x[0], e = eps, an = ap, bd = bp;
@@ -228,7 +225,7 @@ void scatter_to_grid(const ParticleStore<D>& particles, const Grid<D>& grid, dou
           const Real wn = an * w, wd = bd * w;
           const auto none = w == 0;
           lanes::store(nrow + i, lanes::load_or_zero(nrow + i, m) + (none ? Real{} : wn), m);
-          lanes::store(drow + i, lanes::load_or_zero(drow + i, m) + (none ? Real{} : wd), m);
+          if constexpr (WithDen) lanes::store(drow + i, lanes::load_or_zero(drow + i, m) + (none ? Real{} : wd), m);
         }
       } else {
         for (std::ptrdiff_t i = i0; i <= i1; ++i) {
@@ -239,7 +236,7 @@ void scatter_to_grid(const ParticleStore<D>& particles, const Grid<D>& grid, dou
           const double w = K::template value<D>(dx, e);
           const double wn = an * w, wd = bd * w;
           nrow[i] += w == 0 ? 0.0 : wn;
-          drow[i] += w == 0 ? 0.0 : wd;
+          if constexpr (WithDen) drow[i] += w == 0 ? 0.0 : wd;
         }
       }
     };
@@ -297,6 +294,30 @@ void scatter_to_grid(const ParticleStore<D>& particles, const Grid<D>& grid, dou
       for (std::size_t k = start[t]; k < start[t + 1]; ++k) deposit(entries[k]);
     }
   }
+}
+
+}  // namespace detail
+
+/// Adds the kernel sums of `particles` (and of their periodic images, shifted by a period
+/// along each axis with `periodic[a]`) onto `num` and `den`, which hold one value per node of
+/// `grid` and are overwritten (in place when they have that size already). K is a kernel
+/// type of kernels.hpp; A and B map a particle index to its numerator and denominator weights.
+template <int D, class K, class A, class B>
+void scatter_to_grid(const ParticleStore<D>& particles, const Grid<D>& grid, double eps,
+                     const std::array<bool, 3>& periodic, const std::array<double, 3>& period, A&& a, B&& b,
+                     std::vector<double>& num, std::vector<double>& den) {
+  detail::scatter<D, K, true>(particles, grid, eps, periodic, period, a, b, num, &den);
+}
+
+/// `num` of scatter_to_grid alone, with the same bits: the particles whose weight a(p) is
+/// zero are skipped, since their terms are zeros, which leave a sum that starts at +0 as it
+/// is (a plume in clean fluid: most particles carry no tracer).
+template <int D, class K, class A>
+void scatter_numerator_to_grid(const ParticleStore<D>& particles, const Grid<D>& grid, double eps,
+                               const std::array<bool, 3>& periodic, const std::array<double, 3>& period, A&& a,
+                               std::vector<double>& num) {
+  detail::scatter<D, K, false>(particles, grid, eps, periodic, period, a, [](std::size_t) { return 0.0; }, num,
+                               nullptr);
 }
 
 }  // namespace partrans

@@ -47,6 +47,10 @@ struct ReconstructionOptions {
   double rsf_floor = 0.05; ///< minimum denominator for rsf, relative to full coverage (1)
   std::array<bool, 3> periodic{};  ///< periodic axes (first D used), period from `domain`
   std::array<double, 3> period{};
+  /// false: `plain` and `relax` leave `density` empty and, onto a grid, skip the particles
+  /// that carry no tracer (the concentration keeps its bits): for a time average, which needs
+  /// only the concentration. The rsf methods divide by the density and always compute it.
+  bool density = true;
 };
 
 struct Reconstruction {
@@ -166,15 +170,26 @@ void reconstruct_into(const ParticleStore<D>& particles, const Targets& targets,
            [&](std::size_t p) { return volume[p]; }, num, out.density);
     } else {
       const bool current_volume = uses_relax(opt.method);
-      sums([&](std::size_t p) { return particles.weight[p]; },
-           [&](std::size_t p) { return current_volume ? std::exp(particles.log_volume[p]) : particles.nominal_volume[p]; },
-           num, out.density);
+      auto weight = [&](std::size_t p) { return particles.weight[p]; };
+      auto volume = [&](std::size_t p) {
+        return current_volume ? std::exp(particles.log_volume[p]) : particles.nominal_volume[p];
+      };
+      if constexpr (detail::is_grid_targets<Targets>::value) {
+        if (!renormalise && !opt.density)
+          scatter_numerator_to_grid<D, K>(particles, targets.grid, opt.epsilon, opt.periodic, opt.period, weight, num);
+        else
+          sums(weight, volume, num, out.density);
+      } else {
+        sums(weight, volume, num, out.density);
+      }
     }
     if (renormalise) {
       const auto n = static_cast<std::ptrdiff_t>(num.size());
       const double* den = out.density.data();
 #pragma omp parallel for schedule(static)
       for (std::ptrdiff_t i = 0; i < n; ++i) num[i] = den[i] > opt.rsf_floor ? num[i] / den[i] : 0.0;
+    } else if (!opt.density) {
+      out.density.clear();
     }
   });
 }
