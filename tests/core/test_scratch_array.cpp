@@ -3,6 +3,7 @@
 #include "partrans/core/scratch_array.hpp"
 
 #include <cstdint>
+#include <new>
 
 #include <gtest/gtest.h>
 
@@ -28,6 +29,10 @@ TEST(ScratchArray, HoldsWhatIsWrittenBelowAndAboveTheHugePageSize) {
 TEST(ScratchArray, LargeArraysStartOnAHugePageBoundary) {
   ScratchArray<double> a(ScratchArray<double>::huge_page);  // 8 huge pages
   EXPECT_EQ(reinterpret_cast<std::uintptr_t>(a.data()) % ScratchArray<double>::huge_page, 0u);
+}
+
+TEST(ScratchArray, ASizeBeyondMemoryIsABadAlloc) {
+  EXPECT_THROW(ScratchArray<double>(std::size_t(-1) / 4), std::bad_alloc);
 }
 
 TEST(ScratchArray, AnEmptyArrayHasNoStorage) {

@@ -28,7 +28,7 @@ public:
 
   explicit ScratchArray(std::size_t n) : size_(n) {
     if (n == 0) return;
-    if (n > std::size_t(-1) / sizeof(T) - huge_page) throw std::bad_alloc();
+    if (n > (std::size_t(-1) - huge_page) / sizeof(T)) throw std::bad_alloc();  // the rounded bytes would overflow
     const std::size_t bytes = n * sizeof(T);
     if (bytes >= huge_page) {
       const std::size_t rounded = (bytes + huge_page - 1) / huge_page * huge_page;
