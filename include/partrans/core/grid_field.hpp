@@ -233,7 +233,10 @@ private:
     const auto n = static_cast<std::ptrdiff_t>(x.size);
     const std::ptrdiff_t blocks = (n + lanes::width - 1) / lanes::width;
     const std::ptrdiff_t tiles = (blocks + tile_blocks - 1) / tile_blocks;
-#pragma omp parallel for schedule(static)
+    // Runs of 64 tiles (2048 points with 8 lanes) taken as threads come free: as fast as equal
+    // shares on an idle machine, and a thread whose core is busy with something else takes
+    // fewer runs instead of holding up the step.
+#pragma omp parallel for schedule(dynamic, 64)
     for (std::ptrdiff_t tile = 0; tile < tiles; ++tile) {
       const std::ptrdiff_t first_block = tile * tile_blocks;
       const int nb = static_cast<int>(std::min<std::ptrdiff_t>(tile_blocks, blocks - first_block));
