@@ -129,27 +129,33 @@ TEST(Lanes, ScatteredTermsAreTheKernelsValues) {
   expect_scatter_terms_of_the_kernel_in_1d_2d_3d<GaussianKernel>();  // a profile lane by lane
 }
 
-template <class T>
-void expect_rows_are_gathers() {
-  // Values 0, 1, 2, ... (exact in float), rows starting anywhere including the last
-  // possible start, so that a row ends at the array's last element.
-  constexpr int E = 6;
+template <int E, class T>
+void expect_rows_of_are_gathers() {
+  // Values 0, 1, 2, ... (exact in float), in an array of their own size so that the
+  // sanitizer build sees any read past the end; rows starting anywhere, the last possible
+  // start among them, and lanes sharing a start.
   std::vector<T> values(50);
   std::iota(values.begin(), values.end(), T(0));
   const std::int64_t last = static_cast<std::int64_t>(values.size()) - E;
-  const std::int64_t starts[] = {0, last, 7, 13, 21, 1, 44, 30};
+  const std::int64_t starts[] = {0, last, 7, 13, 21, 1, last, 30};
   for (int start = 0; start < 8; start += lanes::width) {
     const lanes::Index at = lanes::from_lanes<lanes::Index>([&](int q) { return starts[(start + q) % 8]; });
     const auto rows = lanes::gather_rows<E>(values.data(), at);
-    const auto four = lanes::gather_rows<4>(values.data(), at);
     for (int e = 0; e < E; ++e)
-      for (int q = 0; q < lanes::width; ++q) {
-        EXPECT_EQ(rows[e][q], double(at[q] + e)) << "lane " << q << ", value " << e;
-        if (e < 4) {
-          EXPECT_EQ(four[e][q], double(at[q] + e)) << "lane " << q << ", value " << e;
-        }
-      }
+      for (int q = 0; q < lanes::width; ++q)
+        EXPECT_EQ(rows[e][q], double(at[q] + e)) << E << " values, lane " << q << ", value " << e;
   }
+}
+
+template <class T>
+void expect_rows_are_gathers() {
+  // Odd lengths take the gathers, even ones the pairs (with AVX-512).
+  expect_rows_of_are_gathers<1, T>();
+  expect_rows_of_are_gathers<2, T>();
+  expect_rows_of_are_gathers<3, T>();
+  expect_rows_of_are_gathers<4, T>();
+  expect_rows_of_are_gathers<6, T>();
+  expect_rows_of_are_gathers<8, T>();
 }
 
 TEST(Lanes, RowsOfConsecutiveValuesAreTheirGathers) {

@@ -98,6 +98,8 @@ public:
       // Below this offset from the axis start (x - lo)/period rounds to less than 1, so a
       // point inside the period wraps to itself without a division and a floor.
       no_wrap_below_[a] = (ax.last() - ax.first()) * (1 - 0x1p-50);
+      cells_per_length_[a] = double(ax.size() - 1) / (ax.last() - ax.first());
+      cell_count_ *= double(ax.size() - 1);
       equispaced_nodes_[a] = ax.is_uniform();
       for (std::size_t i = 0; i + 1 < ax.size(); ++i) {
         const double formula = ax.first() + double(i) * ax.spacing();
@@ -233,6 +235,11 @@ private:
     const auto n = static_cast<std::ptrdiff_t>(x.size);
     const std::ptrdiff_t blocks = (n + lanes::width - 1) / lanes::width;
     const std::ptrdiff_t tiles = (blocks + tile_blocks - 1) / tile_blocks;
+    // With fewer points than cells most corner rows belong to one point and come from
+    // memory: the first stage's rows of the next tile are asked for ahead (1.3x faster for
+    // 10^5 points in 128^3 cells). With more points than cells the rows are shared and in
+    // cache, and the requests cost more than they save (docs/performance.md).
+    const bool prefetch = static_cast<double>(n) < cell_count_;
     // Runs of 64 tiles (2048 points with 8 lanes) taken as threads come free: as fast as equal
     // shares on an idle machine, and a thread whose core is busy with something else takes
     // fewer runs instead of holding up the step.
@@ -246,6 +253,12 @@ private:
       std::array<LaneStencil, tile_blocks> stencil;
       for (int b = 0; b < nb; ++b)
         for (int a = 0; a < D; ++a) block[b].x0[a] = lanes::load(x.axis[a] + start(b), size(b));
+      if (prefetch && tile + 1 < tiles) {
+        const std::ptrdiff_t next = (tile + 1) * tile_blocks;
+        for (std::ptrdiff_t b = next; b < std::min(next + tile_blocks, blocks); ++b)
+          prefetch_rows(snapshots_[ts[0].s0].values.data(), x, b * lanes::width,
+                        std::min<std::ptrdiff_t>(lanes::width, n - b * lanes::width));
+      }
       for (int st = 0; st < s.stages; ++st) {
         const bool first = (st == 0);
         const double h = dt * s.a[st], weight = s.b[st];
@@ -269,6 +282,29 @@ private:
         lanes::store(lv, lanes::load(lv, size(b)) + dt * blk.accdiv, size(b));
       }
     }
+  }
+
+  /// Asks the memory for the first cache line of each corner row the points
+  /// x[start .. start + size) would use in the first stage, from their positions now. Only a
+  /// hint: the cell is the uniform estimate, without the wrap and the division, and a wrong
+  /// one costs a wasted request, never a value.
+  [[gnu::always_inline]] void prefetch_rows(const T* values, MutablePoints<D> x, std::ptrdiff_t start,
+                                            std::ptrdiff_t size) const {
+    const auto nx = static_cast<std::int64_t>(grid_.shape(0));
+    const auto ny = static_cast<std::int64_t>(D > 1 ? grid_.shape(1) : 1);
+    std::array<LaneIndex, 3> cell{};
+    for (int a = 0; a < D; ++a) {
+      const Axis& axis = grid_.axis(a);
+      const Lane estimate = (lanes::load(x.axis[a] + start, size) - axis.first()) * cells_per_length_[a];
+      const LaneIndex i = lanes::truncate_positive(estimate);
+      const auto last_cell = static_cast<std::int64_t>(axis.size() - 2);
+      cell[a] = i < last_cell ? i : lanes::splat_index(last_cell);
+    }
+    const LaneIndex first = ((cell[1] + ny * cell[2]) * nx + cell[0]) * D;
+    constexpr int WY = D > 1 ? 2 : 1, WZ = D > 2 ? 2 : 1;
+    for (int q = 0; q < lanes::width; ++q)
+      for (int kk = 0; kk < WZ; ++kk)
+        for (int j = 0; j < WY; ++j) __builtin_prefetch(values + (j + ny * kk) * nx * D + first[q], 0, 3);
   }
 
   /// The stencils of the lanes' points xs, with fused_linear_stencil's arithmetic.
@@ -476,6 +512,9 @@ private:
   /// Per axis: every node but the last is exactly first + i * spacing (as Axis::uniform
   /// makes them), so the step computes a cell's ends instead of loading them.
   std::array<bool, D> equispaced_nodes_{};
+  /// For prefetch_rows: per axis, cells per unit length; and the grid's number of cells.
+  std::array<double, D> cells_per_length_{};
+  double cell_count_ = 1;
 };
 
 /// Samples any field at the nodes of `grid` at the given times.

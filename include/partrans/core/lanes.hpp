@@ -126,63 +126,73 @@ inline Real gather(const T* base, const Index& at) {
   return from_lanes<Real>([&](int q) { return static_cast<double>(base[at[q]]); });
 }
 
-#if defined(__AVX512F__) && defined(__AVX512VL__)
-/// p[0 .. E) in the first E lanes, converted to double, the other lanes zero: one masked
-/// load, which reads nothing past p[E - 1].
-template <int E, class T>
-inline Real load_row(const T* p) {
-  constexpr auto mask = static_cast<__mmask8>((1u << E) - 1);
+#if defined(__AVX512F__)
+/// Values 2 p and 2 p + 1 of every lane's row, base[at[q] + 2 p] and base[at[q] + 2 p + 1]
+/// (converted to double), as two vectors: the pairs are loaded into the lanes of a register
+/// as they are (64 or 128 bits a lane, a broadcast load merged under a mask) and one
+/// permute per vector takes the even and the odd values out. Each load reads exactly the
+/// pair. A masked load of a lane's whole row followed by a transpose in registers took twice
+/// the instructions and, on the processor measured, stalled when the row was not in the
+/// first-level cache (docs/performance.md).
+template <class T>
+inline std::array<Real, 2> gather_pair(const T* base, const Index& at) {
+  std::array<Real, 2> out;
   if constexpr (std::is_same_v<T, double>) {
-    const __m512d r = _mm512_maskz_loadu_pd(mask, p);
-    return reinterpret_cast<const Real&>(r);
+    const auto pair = [&](int q) { return _mm_loadu_pd(base + at[q]); };
+    // Lanes 0-3 in `low`, 4-7 in `high`, each pair in 128 bits: a0 b0 a1 b1 a2 b2 a3 b3.
+    const auto four = [&](int q0) {
+      __m512d r = _mm512_zextpd128_pd512(pair(q0));
+      r = _mm512_mask_broadcast_f64x2(r, 0x0C, pair(q0 + 1));
+      r = _mm512_mask_broadcast_f64x2(r, 0x30, pair(q0 + 2));
+      return _mm512_mask_broadcast_f64x2(r, 0xC0, pair(q0 + 3));
+    };
+    const __m512d low = four(0), high = four(4);
+    const __m512d even = _mm512_permutex2var_pd(low, _mm512_setr_epi64(0, 2, 4, 6, 8, 10, 12, 14), high);
+    const __m512d odd = _mm512_permutex2var_pd(low, _mm512_setr_epi64(1, 3, 5, 7, 9, 11, 13, 15), high);
+    std::memcpy(&out[0], &even, sizeof even);
+    std::memcpy(&out[1], &odd, sizeof odd);
   } else {
-    using Floats = float __attribute__((vector_size(width * sizeof(float))));
-    const __m256 r = _mm256_maskz_loadu_ps(mask, p);
-    return __builtin_convertvector(reinterpret_cast<const Floats&>(r), Real);
-  }
-}
-
-/// The 8 x E block row[q][e] as E vectors out[e][q]: three rounds of two-vector shuffles
-/// (pairs of lanes, then quadruples, then halves).
-template <int E>
-inline std::array<Real, E> transpose(const std::array<Real, 8>& row) {
-  std::array<Real, 8> t, u;
-  for (int q = 0; q < 8; q += 2) {
-    t[q] = __builtin_shufflevector(row[q], row[q + 1], 0, 8, 2, 10, 4, 12, 6, 14);
-    t[q + 1] = __builtin_shufflevector(row[q], row[q + 1], 1, 9, 3, 11, 5, 13, 7, 15);
-  }
-  for (int h = 0; h < 8; h += 4)
-    for (int r = 0; r < 2; ++r) {
-      u[h + r] = __builtin_shufflevector(t[h + r], t[h + r + 2], 0, 1, 8, 9, 4, 5, 12, 13);
-      u[h + r + 2] = __builtin_shufflevector(t[h + r], t[h + r + 2], 2, 3, 10, 11, 6, 7, 14, 15);
-    }
-  // Now u[k] (k < 4) holds, for rows 0-3, element k in its low half and element k + 4 in
-  // its high half; u[k + 4] the same for rows 4-7.
-  std::array<Real, E> out;
-  for (int e = 0; e < E; ++e) {
-    const int k = e % 4;
-    out[e] = e < 4 ? __builtin_shufflevector(u[k], u[k + 4], 0, 1, 2, 3, 8, 9, 10, 11)
-                   : __builtin_shufflevector(u[k], u[k + 4], 4, 5, 6, 7, 12, 13, 14, 15);
+    static_assert(std::is_same_v<T, float>, "gather_pair: double or float values");
+    // Each lane's two floats are 64 bits: eight of them fill one register, a0 b0 ... a7 b7.
+    const auto pair = [&](int q) { return _mm_loadl_epi64(reinterpret_cast<const __m128i*>(base + at[q])); };
+    __m512i r = _mm512_zextsi128_si512(pair(0));
+    for (int q = 1; q < 8; ++q) r = _mm512_mask_broadcastq_epi64(r, static_cast<__mmask8>(1u << q), pair(q));
+    using Floats = float __attribute__((vector_size(16 * sizeof(float))));
+    Floats f;
+    std::memcpy(&f, &r, sizeof f);
+    // The conversion as one instruction: a vector conversion is split into halves when the
+    // compiler prefers 256-bit vectors.
+    const auto widen = [](const auto& eight) {
+      __m256 v;
+      std::memcpy(&v, &eight, sizeof v);
+      const __m512d d = _mm512_maskz_cvtps_pd(0xFF, v);  // _mm512_cvtps_pd warns in GCC 12
+      Real wide;
+      std::memcpy(&wide, &d, sizeof wide);
+      return wide;
+    };
+    out[0] = widen(__builtin_shufflevector(f, f, 0, 2, 4, 6, 8, 10, 12, 14));
+    out[1] = widen(__builtin_shufflevector(f, f, 1, 3, 5, 7, 9, 11, 13, 15));
   }
   return out;
 }
 #endif
 
 /// E consecutive values per lane, base[at[q]] .. base[at[q] + E - 1] (converted to double),
-/// as E vectors: `out[e][q] = base[at[q] + e]`. With AVX-512 and more than two values, each
-/// lane's values are one load and the block is transposed in registers, fewer
-/// instructions than E gathers; otherwise E gathers.
+/// as E vectors: `out[e][q] = base[at[q] + e]`. With AVX-512 and an even E, pair by pair
+/// (gather_pair); otherwise E gathers.
 template <int E, class T>
 inline std::array<Real, E> gather_rows(const T* base, const Index& at) {
   static_assert(E >= 1 && E <= 8, "gather_rows: 1 to 8 values per lane");
-#if defined(__AVX512F__) && defined(__AVX512VL__)
-  if constexpr (E > 2) {
-    std::array<Real, 8> row;
-    for (int q = 0; q < 8; ++q) row[q] = load_row<E>(base + at[q]);
-    return transpose<E>(row);
+  std::array<Real, E> out;
+#if defined(__AVX512F__)
+  if constexpr (E % 2 == 0) {
+    for (int p = 0; p < E / 2; ++p) {
+      const auto two = gather_pair(base + 2 * p, at);
+      out[2 * p] = two[0], out[2 * p + 1] = two[1];
+    }
+    return out;
   }
 #endif
-  std::array<Real, E> out;
   for (int e = 0; e < E; ++e) out[e] = gather(base + e, at);
   return out;
 }
