@@ -1,7 +1,7 @@
 """Runs partrans's benchmarks and their peers, writes build/bench/results.json, and regenerates
 the tables of docs/performance.md from it.
 
-    /usr/bin/python3 bench/run_bench.py            # what `make bench` runs (about 12 min on 2 cores)
+    /usr/bin/python3 bench/run_bench.py            # what `make bench` runs (about 8 min on 2 cores)
     /usr/bin/python3 bench/run_bench.py --quick    # small sizes, checks the pipeline; docs untouched
     /usr/bin/python3 bench/run_bench.py --no-docs
     /usr/bin/python3 bench/run_bench.py --filter 'Reconstruct|pysph'
@@ -10,7 +10,8 @@ the tables of docs/performance.md from it.
 Runs, in order: build/bin/partrans_bench (advection, reconstruction, STREAM triad; medians of
 repetitions), build/bin/partrans_memory, the peers' agreement checks against
 build/bin/partrans_bench_check (bench/peers/*.py; a peer that disagrees is not timed), then
-the peers' timings on the same inputs as partrans's benchmarks.
+the peers' timings on the same inputs as partrans's benchmarks, and last the headline
+advection comparison again, partrans and SciPy alternated round by round.
 
 results.json is a list of figures, each {name, value, unit, parameters, machine}: one per
 measured or derived number, with the machine as read at run time. The tables in
@@ -572,6 +573,53 @@ def scipy_figures(check_exe, listed, quick, m, tmp):
     return figures, True
 
 
+# The headline comparison timed round by round: partrans's step, then SciPy's, again and again,
+# so that a slow spell of the machine (minutes long on a shared VM) falls on both programs.
+INTERLEAVED = dict(per_axis=100, grid=128, precision=64, rounds=3)
+
+
+def interleaved_advection_figures(bench_exe, quick, m):
+    """advection.interleaved.*: partrans's gridded RK4 step (lattice order, float64, 1 and 2
+    threads) and SciPy's step on the same particles and grid, alternated for a few rounds; the
+    ratio of their medians, and each round's own ratios."""
+    c = INTERLEAVED
+    rounds = 1 if quick else c["rounds"]
+    regex = rf"^Rk4GridTrilinear/per_axis:{c['per_axis']}/threads:[12]/grid:{c['grid']}/precision:{c['precision']}/real_time$"
+    partrans, scipy_s = {}, []
+    for r in range(rounds):
+        with tempfile.NamedTemporaryFile(suffix=".json") as out:
+            subprocess.run([str(bench_exe), f"--benchmark_filter={regex}", f"--benchmark_out={out.name}",
+                            "--benchmark_out_format=json", f"--benchmark_min_time={0.01 if quick else 0.5}"],
+                           check=True, stdout=subprocess.DEVNULL)
+            entries, _ = read_benchmark_json(out.name)
+        if len(entries) != 2:
+            raise RuntimeError(f"interleaved advection: {len(entries)} partrans benchmarks matched {regex}, expected 2")
+        for e in entries:
+            partrans.setdefault(int(e["args"]["threads"]), []).append(e["s_per_iteration"])
+        status, res = run_json([PYTHON, PEERS / "scipy_advection.py", "time", "--per-axis", c["per_axis"], "--grid",
+                                c["grid"], "--steps", 1 if quick else 3, "--dt", 1e-3], env=peer_env(1))
+        if status != 0 or res is None:
+            raise RuntimeError("scipy_advection.py time failed")
+        scipy_s.append(res["s_per_step"])
+        print(f"run_bench: interleaved round {r + 1}: SciPy {res['s_per_step']:.3g} s, partrans "
+              + ", ".join(f"{t} thread(s) {partrans[t][-1] * 1e3:.3g} ms" for t in sorted(partrans)), flush=True)
+    figures = []
+    particles = res["particles"]
+    base = dict(family="Rk4GridTrilinear", per_axis=c["per_axis"], grid=c["grid"], precision=c["precision"],
+                particles=particles, rounds=rounds)
+    figures.append(figure("advection.interleaved.scipy_s_per_step", statistics.median(scipy_s), "s", m, **base,
+                          threads=1, all_rounds=scipy_s))
+    for threads, times in sorted(partrans.items()):
+        per_round = [s / t for s, t in zip(scipy_s, times)]
+        figures.append(figure("advection.interleaved.s_per_step", statistics.median(times), "s", m, **base,
+                              threads=threads, all_rounds=times))
+        figures.append(figure("advection.interleaved.partrans_over_scipy",
+                              statistics.median(scipy_s) / statistics.median(times), "speed ratio (partrans / SciPy)",
+                              m, **base, threads=threads, lowest_round=min(per_round), highest_round=max(per_round),
+                              all_rounds=per_round))
+    return figures
+
+
 def pysph_figures(check_exe, quick, m, tmp):
     figures, all_ok = [], True
     combos = [(k, meth) for k in ("m4", "wendland_c2") for meth in ("plain", "rsf")]
@@ -749,6 +797,17 @@ def render_tables(results):
                                 f"largest displacement {c['parameters']['max_displacement']:.2f}).")
 
     rows = []
+    for f in find("advection.interleaved.partrans_over_scipy"):
+        p = f["parameters"]
+        rows.append([sci(p["particles"], 2), f"{p['grid']}³", f"float{p['precision']}", p["threads"], p["rounds"],
+                     seconds(one("advection.interleaved.s_per_step", threads=p["threads"])),
+                     seconds(one("advection.interleaved.scipy_s_per_step")), f"{f['value']:.1f}×",
+                     f"{p['lowest_round']:.1f}–{p['highest_round']:.1f}×"])
+    tables["advection_interleaved"] = (table(
+        ["particles", "grid", "field values", "threads", "rounds", "partrans, median step", "SciPy, median step",
+         "speed over SciPy (medians)", "lowest–highest round"], rows) if rows else "_Not measured._")
+
+    rows = []
     for f in sorted(find("reconstruction.s_per_reconstruction"),
                     key=lambda f: (f["parameters"]["particles"], f["parameters"]["method"], f["parameters"]["kernel"],
                                    f["parameters"]["threads"])):
@@ -868,6 +927,8 @@ def main():
             figs, ok = scipy_figures(exes["partrans_bench_check"], listed, args.quick, m, Path(tmp))
             results += figs
             checks_ok &= ok
+            if ok:
+                results += interleaved_advection_figures(exes["partrans_bench"], args.quick, m)
         if selected("pysph"):
             figs, ok = pysph_figures(exes["partrans_bench_check"], args.quick, m, Path(tmp))
             results += figs
