@@ -221,3 +221,41 @@ TEST(GridScatter, EmptyStoreAndParticlesOutOfReachGiveZeros) {
     EXPECT_EQ(b.den[i], 0.0);
   }
 }
+
+TEST(GridScatter, NodeRangesAreExact) {
+  // The nodes in [lo, hi] (a particle's box along one axis) against a search over every
+  // node, on uniform axes (one on the formula, one from node coordinates that are uniform
+  // only to round-off, where the spacing's estimate can be a node off), for intervals that
+  // end exactly on nodes, one unit in the last place either side of them, and anywhere.
+  std::vector<double> off_formula(41);
+  for (std::size_t i = 0; i < off_formula.size(); ++i) off_formula[i] = 0.1 * double(i) - 1.3;
+  const Axis axes[] = {Axis::uniform(-1.0, 2.0, 31), Axis::from_nodes(off_formula)};
+  std::mt19937 rng(11);
+  for (const Axis& axis : axes) {
+    ASSERT_TRUE(axis.is_uniform());
+    const auto& x = axis.nodes();
+    std::uniform_real_distribution<double> anywhere(x.front() - 0.5, x.back() + 0.5), width(0, 0.7);
+    std::uniform_int_distribution<std::size_t> node(0, x.size() - 1);
+    for (int trial = 0; trial < 3000; ++trial) {
+      double lo = anywhere(rng), hi = lo + width(rng);
+      if (trial % 3 == 1) lo = x[node(rng)], hi = std::max(lo, x[node(rng)]);
+      if (trial % 3 == 2) {
+        lo = std::nextafter(x[node(rng)], trial % 2 ? -1e9 : 1e9);
+        hi = std::nextafter(std::max(lo, x[node(rng)]), trial % 4 ? 1e9 : -1e9);
+      }
+      std::ptrdiff_t first = 1, last = 0;  // none
+      for (std::size_t i = 0; i < x.size(); ++i)
+        if (x[i] >= lo && x[i] <= hi) {
+          if (first > last) first = static_cast<std::ptrdiff_t>(i);
+          last = static_cast<std::ptrdiff_t>(i);
+        }
+      const auto [f, l] = detail::nodes_between(axis, lo, hi);
+      if (first > last) {
+        EXPECT_GT(f, l) << "[" << lo << ", " << hi << "]";
+      } else {
+        EXPECT_EQ(f, first) << "[" << lo << ", " << hi << "]";
+        EXPECT_EQ(l, last) << "[" << lo << ", " << hi << "]";
+      }
+    }
+  }
+}
