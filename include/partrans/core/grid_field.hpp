@@ -236,10 +236,12 @@ private:
     const std::ptrdiff_t blocks = (n + lanes::width - 1) / lanes::width;
     const std::ptrdiff_t tiles = (blocks + tile_blocks - 1) / tile_blocks;
     // With fewer points than cells most corner rows belong to one point and come from
-    // memory: the first stage's rows of the next tile are asked for ahead (1.3x faster for
-    // 10^5 points in 128^3 cells). With more points than cells the rows are shared and in
-    // cache, and the requests cost more than they save (docs/performance.md).
-    const bool prefetch = static_cast<double>(n) < cell_count_;
+    // memory: the first stage's rows of the next tile are asked for ahead (the line of a
+    // row's first value; with fewer than one point in 8 cells, that of its last value too).
+    // With more points than cells the rows are shared and in cache, and the requests cost
+    // more than they save (measured in docs/performance.md).
+    const double points = static_cast<double>(n);
+    const int prefetch_lines = points < cell_count_ / 8 ? 2 : points < cell_count_ ? 1 : 0;
     // Runs of 64 tiles (2048 points with 8 lanes) taken as threads come free: as fast as equal
     // shares on an idle machine, and a thread whose core is busy with something else takes
     // fewer runs instead of holding up the step.
@@ -253,11 +255,11 @@ private:
       std::array<LaneStencil, tile_blocks> stencil;
       for (int b = 0; b < nb; ++b)
         for (int a = 0; a < D; ++a) block[b].x0[a] = lanes::load(x.axis[a] + start(b), size(b));
-      if (prefetch && tile + 1 < tiles) {
+      if (prefetch_lines > 0 && tile + 1 < tiles) {
         const std::ptrdiff_t next = (tile + 1) * tile_blocks;
         for (std::ptrdiff_t b = next; b < std::min(next + tile_blocks, blocks); ++b)
           prefetch_rows(snapshots_[ts[0].s0].values.data(), x, b * lanes::width,
-                        std::min<std::ptrdiff_t>(lanes::width, n - b * lanes::width));
+                        std::min<std::ptrdiff_t>(lanes::width, n - b * lanes::width), prefetch_lines);
       }
       for (int st = 0; st < s.stages; ++st) {
         const bool first = (st == 0);
@@ -284,12 +286,12 @@ private:
     }
   }
 
-  /// Asks the memory for the first cache line of each corner row the points
-  /// x[start .. start + size) would use in the first stage, from their positions now. Only a
-  /// hint: the cell is the uniform estimate, without the wrap and the division, and a wrong
-  /// one costs a wasted request, never a value.
+  /// Asks the memory for the cache line of the first value (lines = 1), or of the first and
+  /// the last (2), of each corner row the points x[start .. start + size) would use in the
+  /// first stage, from their positions now. Only a hint: the cell is the uniform estimate,
+  /// without the wrap and the division, and a wrong one costs a wasted request, never a value.
   [[gnu::always_inline]] void prefetch_rows(const T* values, MutablePoints<D> x, std::ptrdiff_t start,
-                                            std::ptrdiff_t size) const {
+                                            std::ptrdiff_t size, int lines) const {
     const auto nx = static_cast<std::int64_t>(grid_.shape(0));
     const auto ny = static_cast<std::int64_t>(D > 1 ? grid_.shape(1) : 1);
     std::array<LaneIndex, 3> cell{};
@@ -304,7 +306,11 @@ private:
     constexpr int WY = D > 1 ? 2 : 1, WZ = D > 2 ? 2 : 1;
     for (int q = 0; q < lanes::width; ++q)
       for (int kk = 0; kk < WZ; ++kk)
-        for (int j = 0; j < WY; ++j) __builtin_prefetch(values + (j + ny * kk) * nx * D + first[q], 0, 3);
+        for (int j = 0; j < WY; ++j) {
+          const T* row = values + (j + ny * kk) * nx * D + first[q];
+          __builtin_prefetch(row, 0, 3);
+          if (lines > 1) __builtin_prefetch(row + 2 * D - 1, 0, 3);
+        }
   }
 
   /// The stencils of the lanes' points xs, with fused_linear_stencil's arithmetic.
