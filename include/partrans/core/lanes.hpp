@@ -126,14 +126,14 @@ inline Real gather(const T* base, const Index& at) {
   return from_lanes<Real>([&](int q) { return static_cast<double>(base[at[q]]); });
 }
 
-#if defined(__AVX512F__)
+#if defined(__AVX512F__) && defined(__AVX512DQ__)
 /// Values 2 p and 2 p + 1 of every lane's row, base[at[q] + 2 p] and base[at[q] + 2 p + 1]
 /// (converted to double), as two vectors: the pairs are loaded into the lanes of a register
 /// as they are (64 or 128 bits a lane, a broadcast load merged under a mask) and one
 /// permute per vector takes the even and the odd values out. Each load reads exactly the
-/// pair. A masked load of a lane's whole row followed by a transpose in registers took twice
-/// the instructions and, on the processor measured, stalled when the row was not in the
-/// first-level cache (docs/performance.md).
+/// pair. A masked load of a lane's whole row followed by a transpose in registers (22
+/// shuffles per row of 6 values, against 6 permutes here) stalled on the processor measured
+/// when the row was not in the first-level cache (docs/performance.md, bench_rows.cpp).
 template <class T>
 inline std::array<Real, 2> gather_pair(const T* base, const Index& at) {
   std::array<Real, 2> out;
@@ -178,13 +178,13 @@ inline std::array<Real, 2> gather_pair(const T* base, const Index& at) {
 #endif
 
 /// E consecutive values per lane, base[at[q]] .. base[at[q] + E - 1] (converted to double),
-/// as E vectors: `out[e][q] = base[at[q] + e]`. With AVX-512 and an even E, pair by pair
-/// (gather_pair); otherwise E gathers.
+/// as E vectors: `out[e][q] = base[at[q] + e]`. With AVX-512 (F and DQ) and an even E, pair
+/// by pair (gather_pair); otherwise E gathers.
 template <int E, class T>
 inline std::array<Real, E> gather_rows(const T* base, const Index& at) {
   static_assert(E >= 1 && E <= 8, "gather_rows: 1 to 8 values per lane");
   std::array<Real, E> out;
-#if defined(__AVX512F__)
+#if defined(__AVX512F__) && defined(__AVX512DQ__)
   if constexpr (E % 2 == 0) {
     for (int p = 0; p < E / 2; ++p) {
       const auto two = gather_pair(base + 2 * p, at);
