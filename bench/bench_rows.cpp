@@ -3,10 +3,12 @@
 // the start of each lane's row near the previous block's as in lattice order.
 //   build/bin/partrans_bench --benchmark_filter=CornerRows
 // RowsInPairs is lanes::gather_rows, what the step uses. RowsMaskedTranspose is the fetch it
-// replaced, kept here only to be timed beside it: one masked 8-value load per lane, then an
-// 8 x 8 transpose in registers. Fields of 64^3 nodes (6.3 MB of values) and 128^3 (50 MB).
+// replaced, kept here only to be timed beside it: one masked load of the 6 values per lane,
+// then the 8 x 6 transpose in registers (22 shuffles). Fields of 64^3 nodes (6.3 MB of
+// values) and 128^3 (50 MB).
 #include <benchmark/benchmark.h>
 
+#include <array>
 #include <cstdint>
 #include <cstring>
 #include <random>
