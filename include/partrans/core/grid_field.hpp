@@ -99,7 +99,6 @@ public:
       // point inside the period wraps to itself without a division and a floor.
       no_wrap_below_[a] = (ax.last() - ax.first()) * (1 - 0x1p-50);
       cells_per_length_[a] = double(ax.size() - 1) / (ax.last() - ax.first());
-      cell_count_ *= double(ax.size() - 1);
       equispaced_nodes_[a] = ax.is_uniform();
       for (std::size_t i = 0; i + 1 < ax.size(); ++i) {
         const double formula = ax.first() + double(i) * ax.spacing();
@@ -240,8 +239,10 @@ private:
     // row's first value; with fewer than one point in 8 cells, that of its last value too).
     // With more points than cells the rows are shared and in cache, and the requests cost
     // more than they save (measured in docs/performance.md).
+    double cells = 1;
+    for (int a = 0; a < D; ++a) cells *= double(grid_.shape(a) - 1);
     const double points = static_cast<double>(n);
-    const int prefetch_lines = points < cell_count_ / 8 ? 2 : points < cell_count_ ? 1 : 0;
+    const int prefetch_lines = points < cells / 8 ? 2 : points < cells ? 1 : 0;
     // Runs of 64 tiles (2048 points with 8 lanes) taken as threads come free: as fast as equal
     // shares on an idle machine, and a thread whose core is busy with something else takes
     // fewer runs instead of holding up the step.
@@ -294,7 +295,7 @@ private:
                                             std::ptrdiff_t size, int lines) const {
     const auto nx = static_cast<std::int64_t>(grid_.shape(0));
     const auto ny = static_cast<std::int64_t>(D > 1 ? grid_.shape(1) : 1);
-    std::array<LaneIndex, 3> cell{};
+    std::array<LaneIndex, D> cell;
     for (int a = 0; a < D; ++a) {
       const Axis& axis = grid_.axis(a);
       const Lane estimate = (lanes::load(x.axis[a] + start, size) - axis.first()) * cells_per_length_[a];
@@ -302,7 +303,7 @@ private:
       const auto last_cell = static_cast<std::int64_t>(axis.size() - 2);
       cell[a] = i < last_cell ? i : lanes::splat_index(last_cell);
     }
-    const LaneIndex first = ((cell[1] + ny * cell[2]) * nx + cell[0]) * D;
+    const LaneIndex first = first_row_value(cell);
     constexpr int WY = D > 1 ? 2 : 1, WZ = D > 2 ? 2 : 1;
     for (int q = 0; q < lanes::width; ++q)
       for (int kk = 0; kk < WZ; ++kk)
@@ -385,8 +386,7 @@ private:
     for (int c = 0; c < D; ++c) v[c] = Lane{}, g[c] = Lane{};
     // The first value of the lower x-row of each lane; the other rows are a constant offset
     // away, so each lane's index leaves the vector once per stage, not once per row.
-    const LaneIndex kz = D > 2 ? cell[Z] : LaneIndex{}, jy = D > 1 ? cell[Y] : LaneIndex{};
-    const LaneIndex first = ((jy + ny * kz) * nx + cell[0]) * D;
+    const LaneIndex first = first_row_value(cell);
 #pragma GCC unroll 2
     for (int kk = 0; kk < WZ; ++kk) {
       const Lane wz = D > 2 ? (kk == 0 ? 1 - s1[Z] : s1[Z]) : one;
@@ -416,6 +416,16 @@ private:
         }
       }
     }
+  }
+
+  /// Per lane, the index in a snapshot's values of the first value of the cell's lower
+  /// x-row (the node at the cell's lower corner, component 0).
+  [[gnu::always_inline]] LaneIndex first_row_value(const std::array<LaneIndex, D>& cell) const {
+    const auto nx = static_cast<std::int64_t>(grid_.shape(0));
+    const auto ny = static_cast<std::int64_t>(D > 1 ? grid_.shape(1) : 1);
+    constexpr int Y = D > 1 ? 1 : 0, Z = D > 2 ? 2 : 0;  // valid indices where the axis is absent
+    const LaneIndex kz = D > 2 ? cell[Z] : LaneIndex{}, jy = D > 1 ? cell[Y] : LaneIndex{};
+    return ((jy + ny * kz) * nx + cell[0]) * D;
   }
 
   /// Axis::cell lane by lane: a search on a rectilinear axis, kept out of the step's code.
@@ -518,9 +528,8 @@ private:
   /// Per axis: every node but the last is exactly first + i * spacing (as Axis::uniform
   /// makes them), so the step computes a cell's ends instead of loading them.
   std::array<bool, D> equispaced_nodes_{};
-  /// For prefetch_rows: per axis, cells per unit length; and the grid's number of cells.
+  /// For prefetch_rows: per axis, cells per unit length.
   std::array<double, D> cells_per_length_{};
-  double cell_count_ = 1;
 };
 
 /// Samples any field at the nodes of `grid` at the given times.

@@ -174,14 +174,13 @@ void reconstruct_into(const ParticleStore<D>& particles, const Targets& targets,
       auto volume = [&](std::size_t p) {
         return current_volume ? std::exp(particles.log_volume[p]) : particles.nominal_volume[p];
       };
+      bool numerator_alone = false;  // onto a grid, when only the concentration is asked for
       if constexpr (detail::is_grid_targets<Targets>::value) {
-        if (!renormalise && !opt.density)
+        numerator_alone = !renormalise && !opt.density;
+        if (numerator_alone)
           scatter_numerator_to_grid<D, K>(particles, targets.grid, opt.epsilon, opt.periodic, opt.period, weight, num);
-        else
-          sums(weight, volume, num, out.density);
-      } else {
-        sums(weight, volume, num, out.density);
       }
+      if (!numerator_alone) sums(weight, volume, num, out.density);
     }
     if (renormalise) {
       const auto n = static_cast<std::ptrdiff_t>(num.size());
