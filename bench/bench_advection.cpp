@@ -12,7 +12,8 @@
 // where each stage finds the y cell by a search.
 //
 // Every benchmark reports the counters particles, threads, grid (nodes per axis) and, for
-// the gridded ones, precision (bits per stored node value).
+// the gridded ones, precision (bits per stored node value) and field_bytes (the node values'
+// cache lines a step must read at least, counted before the timing).
 #include <benchmark/benchmark.h>
 
 #include <omp.h>
@@ -78,6 +79,31 @@ GridVelocityField<3, T> gridded(std::size_t n, bool stretched = false) {
                                  {true, true, true});
 }
 
+/// The bytes of node values a step must bring in at least: the distinct 64-byte lines of the
+/// two x corners of the four corner rows of each particle's cell (trilinear stencils, from
+/// the particles' positions at the start). A lower bound: later stages move the particles by
+/// a few per cent of a cell, and a line evicted before its last use is read again.
+template <class T>
+double compulsory_field_bytes(const GridVelocityField<3, T>& field, const ParticleStore<3>& particles) {
+  const Grid<3>& grid = field.grid();
+  const T* values = field.snapshots().front().values.data();
+  const auto line_of = [&](std::size_t value) {
+    return (reinterpret_cast<std::uintptr_t>(values + value) - reinterpret_cast<std::uintptr_t>(values)) / 64;
+  };
+  const std::size_t nx = grid.shape(0), ny = grid.shape(1);
+  std::vector<bool> touched(line_of(grid.node_count() * 3) + 2, false);
+  for (std::size_t p = 0; p < particles.size(); ++p) {
+    std::array<std::size_t, 3> cell;
+    for (int a = 0; a < 3; ++a) cell[a] = grid.axis(a).cell(particles.position[a][p]);
+    for (std::size_t k = 0; k < 2; ++k)
+      for (std::size_t j = 0; j < 2; ++j) {
+        const std::size_t first = (((cell[2] + k) * ny + cell[1] + j) * nx + cell[0]) * 3;
+        touched[line_of(first)] = touched[line_of(first + 5)] = true;
+      }
+  }
+  return 64.0 * static_cast<double>(std::count(touched.begin(), touched.end(), true));
+}
+
 void run_steps(benchmark::State& state, const VelocityField<3>& field, ParticleStore<3> particles) {
   Integrator<3> rk4(TimeScheme::rk4);
   double t = 0;
@@ -103,6 +129,7 @@ void grid_trilinear(benchmark::State& state, Order order) {
     ParticleStore<3> particles = lattice(per_axis, field.domain());
     if (order == Order::shuffled || order == Order::sorted) particles = shuffled(particles);
     if (order == Order::sorted) ParticleSorter<3>(field.domain(), field.grid().axis(0).spacing()).sort(particles);
+    state.counters["field_bytes"] = compulsory_field_bytes(field, particles);
     run_steps(state, field, std::move(particles));
   };
   const bool stretched = order == Order::lattice_on_rectilinear;
@@ -159,6 +186,9 @@ void grid_sizes(benchmark::internal::Benchmark* b) {
     for (int per_axis : {46, 100, 215})
       for (int threads : {1, 2}) b->Args({per_axis, threads, 128, precision});
   for (int threads : {1, 2}) b->Args({100, threads, 64, 64});
+  // The 10^5 particles again in a field that fits in cache: their rate without the field's
+  // memory traffic.
+  for (int threads : {1, 2}) b->Args({46, threads, 32, 64});
 }
 
 void order_sizes(benchmark::internal::Benchmark* b) {

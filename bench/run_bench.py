@@ -42,9 +42,10 @@ PYTHON = "/usr/bin/python3"
 # Work per particle-step and per kernel evaluation, counted from the algorithms (not measured).
 #
 # RK4 step with volumes: the compulsory memory traffic is reading and writing each particle's
-# three coordinates and ln V once per step, 8 doubles. Any implementation moves at least this
-# much (the present integrator makes more passes over its scratch arrays); the field's nodes
-# are not counted, as particles in lattice order reuse them from cache. So the share of STREAM
+# three coordinates and ln V once per step, 8 doubles, plus reading once each cache line of
+# node values that the particles' corner rows touch (the benchmark's `field_bytes` counter,
+# counted exactly from the particles' cells: 5 B per particle for 10^7 particles in 128^3
+# nodes, 267 B for 10^5). Any implementation moves at least this much, so the share of STREAM
 # bandwidth computed from it is a lower bound on the bandwidth a step uses.
 ADVECTION_BYTES_PER_PARTICLE_STEP = 8 * 8
 
@@ -271,7 +272,10 @@ def bench_figures(entries, m):
             particles = int(q.get("particles", 0))
             rate = q.get("items_per_second", particles / e["s_per_iteration"])
             params = {"per_axis": round(particles ** (1 / 3)), **common, "particles": particles,
-                      "bytes_per_particle_step": ADVECTION_BYTES_PER_PARTICLE_STEP}
+                      "particle_bytes_per_particle_step": ADVECTION_BYTES_PER_PARTICLE_STEP,
+                      "field_bytes_per_particle_step": q.get("field_bytes", 0) / max(particles, 1)}
+            params["bytes_per_particle_step"] = (params["particle_bytes_per_particle_step"] +
+                                                 params["field_bytes_per_particle_step"])
             if "Trilinear" in fam:
                 params["flops_per_particle_step"] = rk4_flops_per_particle_step()
             figures.append(figure("advection.particle_steps_per_s", rate, "particle-steps/s", m, **params))
@@ -293,6 +297,10 @@ def bench_figures(entries, m):
             candidates_per_s = q["kernel_evals_per_s"] * (q.get("candidates") or 0) / (q.get("kernel_evals") or 1)
             figures.append(figure("reconstruction.flops_per_s", candidates_per_s * FLOPS_PER_KERNEL_EVAL,
                                   "flop/s", m, **params))
+        elif fam.startswith("PeakArithmetic"):
+            fused = bool(q.get("fused", a.get("fused", 0)))
+            params = {**common, "fused": fused, "lanes": int(q.get("lanes", 0))}
+            figures.append(figure("peak.flops_per_s", q["flops_per_s"], "flop/s", m, **params))
         elif fam.startswith("StreamTriad"):
             params = {**common, "array_bytes": q.get("array_bytes"), "arrays": 3}
             figures.append(figure("stream.triad_bytes_per_s", q["bytes_per_s"], "B/s", m, bytes_per_element=24,
@@ -308,16 +316,28 @@ def stream_by_threads(figures):
     return {f["parameters"]["threads"]: f["value"] for f in figures if f["name"] == "stream.triad_bytes_per_s"}
 
 
+def peak_by_threads(figures):
+    """The rate of separate vector multiplies and adds (the operations the kernels use) per thread count."""
+    return {f["parameters"]["threads"]: f["value"] for f in figures
+            if f["name"] == "peak.flops_per_s" and not f["parameters"]["fused"]}
+
+
 def derived_figures(figures, m):
-    """Shares of STREAM bandwidth, and partrans's speed over each peer's on the same problem."""
+    """Shares of STREAM bandwidth and of the arithmetic peak, and partrans's speed over each
+    peer's on the same problem."""
     out = []
     stream = stream_by_threads(figures)
+    peak = peak_by_threads(figures)
     for f in figures:
         p = f["parameters"]
         if f["name"] == "advection.particle_steps_per_s" and p["threads"] in stream:
-            out.append(figure("advection.stream_fraction", f["value"] * ADVECTION_BYTES_PER_PARTICLE_STEP /
+            out.append(figure("advection.stream_fraction", f["value"] * p["bytes_per_particle_step"] /
                               stream[p["threads"]], "fraction of STREAM triad bandwidth", m, **p,
                               stream_bytes_per_s=stream[p["threads"]]))
+        if f["name"] in ("advection.flops_per_s", "reconstruction.flops_per_s") and p["threads"] in peak:
+            out.append(figure(f["name"].split(".")[0] + ".peak_fraction", f["value"] / peak[p["threads"]],
+                              "fraction of the peak rate of separate multiplies and adds", m, **p,
+                              peak_flops_per_s=peak[p["threads"]]))
     for peer in (f for f in figures if f["name"] == "advection.scipy.particle_steps_per_s"):
         pp = peer["parameters"]
         for f in figures:
@@ -776,19 +796,24 @@ def render_tables(results):
         key = {"benchmark": p["benchmark"]}
         ratio = one("advection.partrans_over_scipy", **key)
         share = one("advection.stream_fraction", **key)
+        arithmetic = one("advection.peak_fraction", **key)
         rows.append([p["family"], sci(p["particles"], 2), f"{p['grid']}³" if "grid" in p else "–",
                      f"float{p['precision']}" if "precision" in p else "–", p["threads"],
                      seconds(one("advection.s_per_step", **key)), sci(f["value"]),
-                     f"{ratio:.1f}×" if ratio else "–", f"{100 * share:.2g} %" if share else "–"])
+                     f"{ratio:.1f}×" if ratio else "–",
+                     f"{p['particle_bytes_per_particle_step']:.0f} + {p['field_bytes_per_particle_step']:.3g}",
+                     f"{100 * share:.2g} %" if share else "–",
+                     f"{100 * arithmetic:.2g} %" if arithmetic else "–"])
     for f in find("advection.scipy.particle_steps_per_s"):
         p = f["parameters"]
         rows.append(["SciPy RegularGridInterpolator (velocity only)", sci(p["particles"], 2), f"{p['grid']}³",
                      "float64", p["threads"], seconds(one("advection.scipy.s_per_step", grid=p["grid"], per_axis=p["per_axis"])),
-                     sci(f["value"]), "1×", "–"])
+                     sci(f["value"]), "1×", "–", "–", "–"])
     check = find("advection.scipy.check_max_abs_diff")
     tables["advection"] = table(
         ["benchmark", "particles", "grid", "field values", "threads", "time per step", "particle-steps per second",
-         "speed over SciPy", "share of STREAM (64 B per particle-step)"], rows)
+         "speed over SciPy", "bytes per particle-step (particles + field)", "share of STREAM",
+         "share of arithmetic peak"], rows)
     if check:
         c = check[0]
         tables["advection"] += (f"\n\nSciPy against partrans: largest position difference "
@@ -814,13 +839,15 @@ def render_tables(results):
         p = f["parameters"]
         key = {"benchmark": p["benchmark"]}
         peer = find("reconstruction.partrans_over_pysph", **key)
+        arithmetic = one("reconstruction.peak_fraction", **key)
         rows.append([p["method"], p["kernel"], sci(p["particles"], 2), f"{round(p['nodes'] ** (1 / 3))}³", p["threads"],
                      seconds(f["value"]), sci(one("reconstruction.kernel_evals_per_s", **key)),
                      seconds(peer[0]["parameters"]["pysph_s_per_reconstruction"]) if peer else "–",
-                     f"{peer[0]['value']:.1f}×" if peer else "–"])
+                     f"{peer[0]['value']:.1f}×" if peer else "–",
+                     f"{100 * arithmetic:.2g} %" if arithmetic else "–"])
     tables["reconstruction"] = table(
         ["method", "kernel", "particles", "nodes", "threads", "time per reconstruction",
-         "kernel evaluations per second", "PySPH time", "speed over PySPH"], rows)
+         "kernel evaluations per second", "PySPH time", "speed over PySPH", "share of arithmetic peak"], rows)
     checks = find("reconstruction.pysph.check_max_rel_diff")
     if checks:
         worst = max(checks, key=lambda f: f["value"])
@@ -836,6 +863,16 @@ def render_tables(results):
         rows.append([p["threads"], f"3 × {p['array_bytes'] / 1e6:.0f} MB", f"{f['value'] / 1e9:.1f} GB/s",
                      f"{wa / 1e9:.1f} GB/s" if wa else "–"])
     tables["stream"] = table(["threads", "arrays", "triad, 24 B per element", "counting write-allocate, 32 B"], rows)
+
+    rows = []
+    for threads in sorted({f["parameters"]["threads"] for f in find("peak.flops_per_s")}):
+        separate = one("peak.flops_per_s", threads=threads, fused=False)
+        fused = one("peak.flops_per_s", threads=threads, fused=True)
+        lanes = find("peak.flops_per_s", threads=threads)[0]["parameters"]["lanes"]
+        rows.append([threads, lanes, f"{separate / 1e9:.0f} Gflop/s" if separate else "–",
+                     f"{fused / 1e9:.0f} Gflop/s" if fused else "–"])
+    tables["peak"] = (table(["threads", "doubles per vector", "separate multiplies and adds",
+                             "fused multiply-adds (2 flops each)"], rows) if rows else "_Not measured._")
 
     store = find("memory.store_bytes_per_particle")
     if store:
