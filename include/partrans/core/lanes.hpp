@@ -175,6 +175,34 @@ inline std::array<Real, 2> gather_pair(const T* base, const Index& at) {
   }
   return out;
 }
+
+/// Values 0 to 3 of every lane's row of doubles, base[at[q]] .. base[at[q] + 3], as four
+/// vectors: each lane's four values are one 256-bit load, lanes q and q + 4 side by side in
+/// a register, and two rounds of
+/// shuffles (in-lane unpacks, then two-source permutes) transpose the 8 x 4 block. Half the
+/// loads of two gather_pair calls. (GCC 12's unmasked forms of these intrinsics warn of an
+/// undefined operand, so the shuffles are written as vector shuffles.)
+inline std::array<Real, 4> gather_quad(const double* base, const Index& at) {
+  using Four = double __attribute__((vector_size(4 * sizeof(double))));
+  const auto quad = [&](int q) {
+    Four v;
+    std::memcpy(&v, base + at[q], sizeof v);
+    return v;
+  };
+  const auto two = [&](int k) {  // lane k in the low half, lane k + 4 in the high half
+    return __builtin_shufflevector(quad(k), quad(k + 4), 0, 1, 2, 3, 4, 5, 6, 7);
+  };
+  const Real a0 = two(0), a1 = two(1), a2 = two(2), a3 = two(3);
+  // Per 128 bits, (register k's value e, register k + 1's value e): e = 0, 2 in lo, 1, 3 in hi.
+  const Real lo01 = __builtin_shufflevector(a0, a1, 0, 8, 2, 10, 4, 12, 6, 14);
+  const Real hi01 = __builtin_shufflevector(a0, a1, 1, 9, 3, 11, 5, 13, 7, 15);
+  const Real lo23 = __builtin_shufflevector(a2, a3, 0, 8, 2, 10, 4, 12, 6, 14);
+  const Real hi23 = __builtin_shufflevector(a2, a3, 1, 9, 3, 11, 5, 13, 7, 15);
+  return {__builtin_shufflevector(lo01, lo23, 0, 1, 8, 9, 4, 5, 12, 13),
+          __builtin_shufflevector(hi01, hi23, 0, 1, 8, 9, 4, 5, 12, 13),
+          __builtin_shufflevector(lo01, lo23, 2, 3, 10, 11, 6, 7, 14, 15),
+          __builtin_shufflevector(hi01, hi23, 2, 3, 10, 11, 6, 7, 14, 15)};
+}
 #endif
 
 /// E consecutive values per lane, base[at[q]] .. base[at[q] + E - 1] (converted to double),
@@ -185,6 +213,18 @@ inline std::array<Real, E> gather_rows(const T* base, const Index& at) {
   static_assert(E >= 1 && E <= 8, "gather_rows: 1 to 8 values per lane");
   std::array<Real, E> out;
 #if defined(__AVX512F__) && defined(__AVX512DQ__)
+  if constexpr (E % 2 == 0 && std::is_same_v<T, double>) {
+    // Fours, then a pair for the rest.
+    for (int p = 0; p + 4 <= E; p += 4) {
+      const auto four = gather_quad(base + p, at);
+      for (int e = 0; e < 4; ++e) out[p + e] = four[e];
+    }
+    if constexpr (E % 4 == 2) {
+      const auto two = gather_pair(base + E - 2, at);
+      out[E - 2] = two[0], out[E - 1] = two[1];
+    }
+    return out;
+  }
   if constexpr (E % 2 == 0) {
     for (int p = 0; p < E / 2; ++p) {
       const auto two = gather_pair(base + 2 * p, at);
