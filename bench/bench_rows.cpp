@@ -2,10 +2,11 @@
 // (a row's two x corners, 3 components each) for 8 lanes, turned into 6 vectors of 8, with
 // the start of each lane's row near the previous block's as in lattice order.
 //   build/bin/partrans_bench --benchmark_filter=CornerRows
-// RowsInPairs is lanes::gather_rows, what the step uses. RowsMaskedTranspose is the fetch it
-// replaced, kept here only to be timed beside it: one masked load of the 6 values per lane,
-// then the 8 x 6 transpose in registers (22 shuffles). Fields of 64^3 nodes (6.3 MB of
-// values) and 128^3 (50 MB).
+// RowsGatherRows is lanes::gather_rows, what the step uses: each lane's first four values in
+// one load and the last two as a pair. RowsInPairs is the fetch before it (three pairs per
+// lane), and RowsMaskedTranspose the one before that (one masked load of the 6 values per
+// lane, then the 8 x 6 transpose in registers, 22 shuffles), kept here only to be timed
+// beside it. Fields of 64^3 nodes (6.3 MB of values) and 128^3 (50 MB).
 #include <benchmark/benchmark.h>
 
 #include <array>
@@ -74,10 +75,24 @@ void run_rows(benchmark::State& state, Fetch fetch) {
   state.counters["field_bytes"] = 8.0 * double(values.size());
 }
 
-void CornerRowsInPairs(benchmark::State& state) {
+void CornerRowsGatherRows(benchmark::State& state) {
   run_rows(state, [](const double* base, const Index& at) { return partrans::lanes::gather_rows<6>(base, at); });
 }
+BENCHMARK(CornerRowsGatherRows)->ArgName("per_axis")->Arg(64)->Arg(128)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+#if defined(__AVX512F__) && defined(__AVX512DQ__)
+void CornerRowsInPairs(benchmark::State& state) {
+  run_rows(state, [](const double* base, const Index& at) {
+    std::array<Real, 6> out;
+    for (int p = 0; p < 3; ++p) {
+      const auto two = partrans::lanes::gather_pair(base + 2 * p, at);
+      out[2 * p] = two[0], out[2 * p + 1] = two[1];
+    }
+    return out;
+  });
+}
 BENCHMARK(CornerRowsInPairs)->ArgName("per_axis")->Arg(64)->Arg(128)->Unit(benchmark::kMillisecond)->UseRealTime();
+#endif
 
 #if defined(__AVX512F__)
 void CornerRowsMaskedTranspose(benchmark::State& state) { run_rows(state, rows_masked_transpose); }

@@ -149,7 +149,7 @@ void expect_rows_of_are_gathers() {
 
 template <class T>
 void expect_rows_are_gathers() {
-  // Odd lengths take the gathers, even ones the pairs (with AVX-512).
+  // Odd lengths take the gathers, even ones fours and pairs (with AVX-512).
   expect_rows_of_are_gathers<1, T>();
   expect_rows_of_are_gathers<2, T>();
   expect_rows_of_are_gathers<3, T>();

@@ -203,17 +203,51 @@ inline std::array<Real, 4> gather_quad(const double* base, const Index& at) {
           __builtin_shufflevector(lo01, lo23, 2, 3, 10, 11, 6, 7, 14, 15),
           __builtin_shufflevector(hi01, hi23, 2, 3, 10, 11, 6, 7, 14, 15)};
 }
+
+/// The same for a row of floats: each lane's four values are one 128-bit load, four lanes
+/// to a register; one two-source permute takes values 0 and 1 of all eight lanes (and
+/// another 2 and 3), each half widened to double by one conversion.
+inline std::array<Real, 4> gather_quad(const float* base, const Index& at) {
+  using Four = float __attribute__((vector_size(4 * sizeof(float))));
+  using Eight = float __attribute__((vector_size(8 * sizeof(float))));
+  using Sixteen = float __attribute__((vector_size(16 * sizeof(float))));
+  const auto quad = [&](int q) {
+    Four v;
+    std::memcpy(&v, base + at[q], sizeof v);
+    return v;
+  };
+  const auto lanes4 = [&](int q0) {  // lanes q0 .. q0 + 3, four floats each
+    const Eight lo = __builtin_shufflevector(quad(q0), quad(q0 + 1), 0, 1, 2, 3, 4, 5, 6, 7);
+    const Eight hi = __builtin_shufflevector(quad(q0 + 2), quad(q0 + 3), 0, 1, 2, 3, 4, 5, 6, 7);
+    return __builtin_shufflevector(lo, hi, 0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15);
+  };
+  const Sixteen z0 = lanes4(0), z1 = lanes4(4);
+  const Sixteen v01 = __builtin_shufflevector(z0, z1, 0, 4, 8, 12, 16, 20, 24, 28, 1, 5, 9, 13, 17, 21, 25, 29);
+  const Sixteen v23 = __builtin_shufflevector(z0, z1, 2, 6, 10, 14, 18, 22, 26, 30, 3, 7, 11, 15, 19, 23, 27, 31);
+  const auto widen = [](const Eight& eight) {  // one vcvtps2pd, as in gather_pair
+    __m256 v;
+    std::memcpy(&v, &eight, sizeof v);
+    const __m512d d = _mm512_maskz_cvtps_pd(0xFF, v);
+    Real wide;
+    std::memcpy(&wide, &d, sizeof wide);
+    return wide;
+  };
+  return {widen(__builtin_shufflevector(v01, v01, 0, 1, 2, 3, 4, 5, 6, 7)),
+          widen(__builtin_shufflevector(v01, v01, 8, 9, 10, 11, 12, 13, 14, 15)),
+          widen(__builtin_shufflevector(v23, v23, 0, 1, 2, 3, 4, 5, 6, 7)),
+          widen(__builtin_shufflevector(v23, v23, 8, 9, 10, 11, 12, 13, 14, 15))};
+}
 #endif
 
 /// E consecutive values per lane, base[at[q]] .. base[at[q] + E - 1] (converted to double),
-/// as E vectors: `out[e][q] = base[at[q] + e]`. With AVX-512 (F and DQ) and an even E, pair
-/// by pair (gather_pair); otherwise E gathers.
+/// as E vectors: `out[e][q] = base[at[q] + e]`. With AVX-512 (F and DQ) and an even E, four
+/// values at a time (gather_quad) and a last pair (gather_pair); otherwise E gathers.
 template <int E, class T>
 inline std::array<Real, E> gather_rows(const T* base, const Index& at) {
   static_assert(E >= 1 && E <= 8, "gather_rows: 1 to 8 values per lane");
   std::array<Real, E> out;
 #if defined(__AVX512F__) && defined(__AVX512DQ__)
-  if constexpr (E % 2 == 0 && std::is_same_v<T, double>) {
+  if constexpr (E % 2 == 0) {
     // Fours, then a pair for the rest.
     for (int p = 0; p + 4 <= E; p += 4) {
       const auto four = gather_quad(base + p, at);
@@ -222,13 +256,6 @@ inline std::array<Real, E> gather_rows(const T* base, const Index& at) {
     if constexpr (E % 4 == 2) {
       const auto two = gather_pair(base + E - 2, at);
       out[E - 2] = two[0], out[E - 1] = two[1];
-    }
-    return out;
-  }
-  if constexpr (E % 2 == 0) {
-    for (int p = 0; p < E / 2; ++p) {
-      const auto two = gather_pair(base + 2 * p, at);
-      out[2 * p] = two[0], out[2 * p + 1] = two[1];
     }
     return out;
   }
