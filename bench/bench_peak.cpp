@@ -3,11 +3,12 @@
 //   build/bin/partrans_bench --benchmark_filter=PeakArithmetic
 // Each thread runs independent chains of vector operations on values held in registers, with
 // enough chains side by side to cover each operation's latency, so that only the issue rate
-// of the floating-point units limits it. `separate` multiplies in half the chains and adds
-// in the other half, the operations partrans's kernels are built from (they are compiled
-// with -ffp-contract=off, so that no product and sum are fused and the bits stay those of
-// the reference build); `fused` runs fused multiply-adds (2 flops each), the rate usually
-// quoted as a processor's peak, which the kernels cannot reach by construction.
+// of the floating-point units limits it. `fused:0` multiplies in half the chains and adds in
+// the other half, the operations partrans's kernels are built from (they are compiled with
+// -ffp-contract=off, so that no product and sum are fused and the bits stay those of the
+// reference build); `fused:1` runs fused multiply-adds (2 flops each; only where the target
+// has them), the rate usually quoted as a processor's peak, which the kernels cannot reach
+// by construction.
 // Counter flops_per_s: floating-point operations per second over all threads.
 #include <benchmark/benchmark.h>
 
@@ -29,11 +30,16 @@ constexpr int chains = 16;  // 2 units x 4 cycles latency x 2 kinds of operation
 constexpr std::int64_t rounds = 1 << 16;
 
 /// An empty instruction that claims to change every chain, so that the compiler keeps them
-/// in registers and cannot fold the rounds together.
+/// in registers and cannot fold the rounds together ("v": any vector register, x86 only;
+/// elsewhere the chains go through memory, which understates the rate).
 inline void keep_in_registers(std::array<Real, chains>& v) {
+#if defined(__x86_64__) || defined(__i386__)
   asm volatile("" : "+v"(v[0]), "+v"(v[1]), "+v"(v[2]), "+v"(v[3]), "+v"(v[4]), "+v"(v[5]), "+v"(v[6]), "+v"(v[7]));
   asm volatile("" : "+v"(v[8]), "+v"(v[9]), "+v"(v[10]), "+v"(v[11]), "+v"(v[12]), "+v"(v[13]), "+v"(v[14]),
                "+v"(v[15]));
+#else
+  benchmark::DoNotOptimize(v);
+#endif
 }
 
 /// The sum of every lane of every chain (the chains are indexed by constants only, so that
