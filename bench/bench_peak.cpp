@@ -53,22 +53,31 @@ inline double total(const std::array<Real, chains>& v) {
   return s;
 }
 
-/// Multiplies by a number just below 1 and adds a small one, each in its own chains: the
-/// values stay finite and normal through all the rounds.
-double separate_chains(double seed) {
+/// The chains, started from seed + c, after `rounds` applications of round(v); the values
+/// stay finite and normal through all of them (multiplies by a number just below 1, adds of a
+/// small one).
+template <class Round>
+double run_chains(double seed, Round round) {
   std::array<Real, chains> v;
 #pragma GCC unroll 16
   for (int c = 0; c < chains; ++c) v[c] = partrans::lanes::splat(seed + c);
-  const Real m = partrans::lanes::splat(0.999999), a = partrans::lanes::splat(1e-9);
   for (std::int64_t r = 0; r < rounds; ++r) {
-#pragma GCC unroll 16
-    for (int c = 0; c < chains; c += 2) {
-      v[c] = v[c] * m;
-      v[c + 1] = v[c + 1] + a;
-    }
+    round(v);
     keep_in_registers(v);
   }
   return total(v);
+}
+const Real factor = partrans::lanes::splat(0.999999), increment = partrans::lanes::splat(1e-9);
+
+/// A multiply in half the chains, an add in the other half.
+double separate_chains(double seed) {
+  return run_chains(seed, [](std::array<Real, chains>& v) {
+#pragma GCC unroll 16
+    for (int c = 0; c < chains; c += 2) {
+      v[c] = v[c] * factor;
+      v[c + 1] = v[c + 1] + increment;
+    }
+  });
 }
 
 #if defined(__AVX512F__) || defined(__FMA__)
@@ -86,18 +95,12 @@ inline Real fused_multiply_add(const Real& v, const Real& m, const Real& a) {
 #endif
 }
 
-/// v = v * m + a, fused, in every chain.
+/// A fused multiply-add in every chain.
 double fused_chains(double seed) {
-  std::array<Real, chains> v;
+  return run_chains(seed, [](std::array<Real, chains>& v) {
 #pragma GCC unroll 16
-  for (int c = 0; c < chains; ++c) v[c] = partrans::lanes::splat(seed + c);
-  const Real m = partrans::lanes::splat(0.999999), a = partrans::lanes::splat(1e-9);
-  for (std::int64_t r = 0; r < rounds; ++r) {
-#pragma GCC unroll 16
-    for (int c = 0; c < chains; ++c) v[c] = fused_multiply_add(v[c], m, a);
-    keep_in_registers(v);
-  }
-  return total(v);
+    for (int c = 0; c < chains; ++c) v[c] = fused_multiply_add(v[c], factor, increment);
+  });
 }
 constexpr bool has_fused = true;
 #else
