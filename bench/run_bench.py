@@ -891,7 +891,53 @@ def render_tables(results):
         tables["memory"] = "_Not measured._"
 
     tables["whole_run"] = whole_run_table(find)
+    tables["summary"] = summary_table(find, one)
     return tables
+
+
+def summary_table(find, one):
+    """partrans against what a user would run instead, one row per comparison and thread count,
+    from the figures of the tables below it."""
+    def span(values, fmt):
+        """lo–hi with the unit once ("529–616 ms"), or one value when they print the same."""
+        lo, hi = fmt(min(values)), fmt(max(values))
+        if lo == hi:
+            return lo
+        (a, unit_a), (b, unit_b) = (re.match(r"([0-9.]+)(.*)", x).groups() for x in (lo, hi))
+        return f"{a}–{b}{unit_a}" if unit_a == unit_b else f"{lo}–{hi}"
+
+    rows = []
+    for f in sorted(find("advection.interleaved.partrans_over_scipy"), key=lambda f: f["parameters"]["threads"]):
+        p = f["parameters"]
+        rows.append(["RK4 step with `ln V`, trilinear, against a NumPy/SciPy script (`RegularGridInterpolator`, "
+                     "velocity only)", f"{sci(p['particles'], 2)} particles, {p['grid']}³ float{p['precision']} field",
+                     p["threads"], seconds(one("advection.interleaved.s_per_step", threads=p["threads"])),
+                     seconds(one("advection.interleaved.scipy_s_per_step")) + " (1 thread)", f"{f['value']:.1f}×"])
+    pysph = find("reconstruction.partrans_over_pysph")
+    for threads in sorted({f["parameters"]["threads"] for f in pysph}):
+        fs = [f for f in pysph if f["parameters"]["threads"] == threads]
+        kinds = ", ".join(sorted({f"{f['parameters']['method']} {f['parameters']['kernel']}" for f in fs}))
+        p = fs[0]["parameters"]
+        mine = [one("reconstruction.s_per_reconstruction", benchmark=f["parameters"]["benchmark"]) for f in fs]
+        rows.append([f"Reconstruction onto a grid against PySPH's `Interpolator` ({kinds})",
+                     f"{sci(p['particles'], 2)} particles, {round(p['nodes'] ** (1 / 3))}³ nodes", threads,
+                     span(mine, seconds), span([f["parameters"]["pysph_s_per_reconstruction"] for f in fs], seconds),
+                     span([f["value"] for f in fs], lambda v: f"{v:.1f}×")])
+    for f in sorted(find("whole_run.partrans_over_openfoam_at_matched_error", error_measure="cross_planes_mean"),
+                    key=lambda f: f["parameters"]["threads"]):
+        p = f["parameters"]
+        bound = "" if p["bracketed"] else "≤ "
+        run = find("whole_run.jet_seconds", threads=p["threads"])
+        particles = f"{run[0]['parameters']['particles']:,} particles".replace(",", " ") if run else "partrans"
+        cells = f"{p['openfoam_cells']:,}".replace(",", " ")
+        rows.append(["The jet in crossflow to steady state against OpenFOAM's `scalarTransportFoam` at the mesh "
+                     "whose cross-plane error matches",
+                     f"{particles}; OpenFOAM {p['openfoam_cells_per_d']} cells across the exit ({cells} cells)",
+                     p["threads"], seconds(p["partrans_seconds"]), seconds(p["openfoam_seconds"]) + " (1 thread)",
+                     f"{bound}{1 / f['value']:.2f}× (OpenFOAM {f['value']:.1f}× faster)"])
+    if not rows:
+        return "_Not measured._"
+    return table(["comparison", "problem", "threads", "partrans", "the other", "speed over the other"], rows)
 
 
 def update_docs(results, path):
