@@ -20,6 +20,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <numeric>
 #include <random>
 #include <vector>
@@ -87,8 +88,10 @@ template <class T>
 double compulsory_field_bytes(const GridVelocityField<3, T>& field, const ParticleStore<3>& particles) {
   const Grid<3>& grid = field.grid();
   const T* values = field.snapshots().front().values.data();
+  // Lines of the memory, counted from the one holding the first value (the array need not
+  // start on a line).
   const auto line_of = [&](std::size_t value) {
-    return (reinterpret_cast<std::uintptr_t>(values + value) - reinterpret_cast<std::uintptr_t>(values)) / 64;
+    return reinterpret_cast<std::uintptr_t>(values + value) / 64 - reinterpret_cast<std::uintptr_t>(values) / 64;
   };
   const std::size_t nx = grid.shape(0), ny = grid.shape(1);
   std::vector<bool> touched(line_of(grid.node_count() * 3) + 2, false);

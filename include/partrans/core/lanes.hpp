@@ -127,6 +127,19 @@ inline Real gather(const T* base, const Index& at) {
 }
 
 #if defined(__AVX512F__) && defined(__AVX512DQ__)
+using Floats8 = float __attribute__((vector_size(8 * sizeof(float))));
+
+/// Eight floats widened to doubles by one conversion instruction (a vector conversion is
+/// split into halves when the compiler prefers 256-bit vectors).
+inline Real widen(const Floats8& eight) {
+  __m256 v;
+  std::memcpy(&v, &eight, sizeof v);
+  const __m512d d = _mm512_maskz_cvtps_pd(0xFF, v);  // _mm512_cvtps_pd warns in GCC 12
+  Real wide;
+  std::memcpy(&wide, &d, sizeof wide);
+  return wide;
+}
+
 /// Values 2 p and 2 p + 1 of every lane's row, base[at[q] + 2 p] and base[at[q] + 2 p + 1]
 /// (converted to double), as two vectors: the pairs are loaded into the lanes of a register
 /// as they are (64 or 128 bits a lane, a broadcast load merged under a mask) and one
@@ -160,16 +173,6 @@ inline std::array<Real, 2> gather_pair(const T* base, const Index& at) {
     using Floats = float __attribute__((vector_size(16 * sizeof(float))));
     Floats f;
     std::memcpy(&f, &r, sizeof f);
-    // The conversion as one instruction: a vector conversion is split into halves when the
-    // compiler prefers 256-bit vectors.
-    const auto widen = [](const auto& eight) {
-      __m256 v;
-      std::memcpy(&v, &eight, sizeof v);
-      const __m512d d = _mm512_maskz_cvtps_pd(0xFF, v);  // _mm512_cvtps_pd warns in GCC 12
-      Real wide;
-      std::memcpy(&wide, &d, sizeof wide);
-      return wide;
-    };
     out[0] = widen(__builtin_shufflevector(f, f, 0, 2, 4, 6, 8, 10, 12, 14));
     out[1] = widen(__builtin_shufflevector(f, f, 1, 3, 5, 7, 9, 11, 13, 15));
   }
@@ -209,7 +212,7 @@ inline std::array<Real, 4> gather_quad(const double* base, const Index& at) {
 /// another 2 and 3), each half widened to double by one conversion.
 inline std::array<Real, 4> gather_quad(const float* base, const Index& at) {
   using Four = float __attribute__((vector_size(4 * sizeof(float))));
-  using Eight = float __attribute__((vector_size(8 * sizeof(float))));
+  using Eight = Floats8;
   using Sixteen = float __attribute__((vector_size(16 * sizeof(float))));
   const auto quad = [&](int q) {
     Four v;
@@ -224,14 +227,6 @@ inline std::array<Real, 4> gather_quad(const float* base, const Index& at) {
   const Sixteen z0 = lanes4(0), z1 = lanes4(4);
   const Sixteen v01 = __builtin_shufflevector(z0, z1, 0, 4, 8, 12, 16, 20, 24, 28, 1, 5, 9, 13, 17, 21, 25, 29);
   const Sixteen v23 = __builtin_shufflevector(z0, z1, 2, 6, 10, 14, 18, 22, 26, 30, 3, 7, 11, 15, 19, 23, 27, 31);
-  const auto widen = [](const Eight& eight) {  // one vcvtps2pd, as in gather_pair
-    __m256 v;
-    std::memcpy(&v, &eight, sizeof v);
-    const __m512d d = _mm512_maskz_cvtps_pd(0xFF, v);
-    Real wide;
-    std::memcpy(&wide, &d, sizeof wide);
-    return wide;
-  };
   return {widen(__builtin_shufflevector(v01, v01, 0, 1, 2, 3, 4, 5, 6, 7)),
           widen(__builtin_shufflevector(v01, v01, 8, 9, 10, 11, 12, 13, 14, 15)),
           widen(__builtin_shufflevector(v23, v23, 0, 1, 2, 3, 4, 5, 6, 7)),
