@@ -225,14 +225,16 @@ TEST(GridScatter, EmptyStoreAndParticlesOutOfReachGiveZeros) {
 TEST(GridScatter, NodeRangesAreExact) {
   // The nodes in [lo, hi] (a particle's box along one axis) against a search over every
   // node, on uniform axes (one on the formula, one from node coordinates that are uniform
-  // only to round-off, where the spacing's estimate can be a node off), for intervals that
-  // end exactly on nodes, one unit in the last place either side of them, and anywhere.
+  // only to round-off, where the spacing's estimate can be a node off) and a stretched one
+  // (searched), for intervals that end exactly on nodes, one unit in the last place either
+  // side of them, and anywhere.
   std::vector<double> off_formula(41);
   for (std::size_t i = 0; i < off_formula.size(); ++i) off_formula[i] = 0.1 * double(i) - 1.3;
-  const Axis axes[] = {Axis::uniform(-1.0, 2.0, 31), Axis::from_nodes(off_formula)};
+  std::vector<double> stretched(29);
+  for (std::size_t i = 0; i < stretched.size(); ++i) stretched[i] = -1.0 + 3.0 * std::pow(double(i) / 28.0, 1.7);
+  const Axis axes[] = {Axis::uniform(-1.0, 2.0, 31), Axis::from_nodes(off_formula), Axis::from_nodes(stretched)};
   std::mt19937 rng(11);
   for (const Axis& axis : axes) {
-    ASSERT_TRUE(axis.is_uniform());
     const auto& x = axis.nodes();
     std::uniform_real_distribution<double> anywhere(x.front() - 0.5, x.back() + 0.5), width(0, 0.7);
     std::uniform_int_distribution<std::size_t> node(0, x.size() - 1);

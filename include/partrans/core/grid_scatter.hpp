@@ -17,7 +17,6 @@
 #include <array>
 #include <cmath>
 #include <cstddef>
-#include <tuple>
 #include <utility>
 #include <vector>
 
@@ -32,26 +31,55 @@ namespace partrans {
 
 namespace detail {
 
+/// The searches of a particle's box along one axis: the first node at or above a coordinate
+/// and the last one at or below it, exactly (std::lower_bound and std::upper_bound - 1 over
+/// the node coordinates). On a uniform axis a first guess from a product by the inverse
+/// spacing is settled on the coordinates themselves, one comparison on either side when the
+/// guess is right, so that the guess's rounding never changes the answer.
+class NodeSearch {
+ public:
+  explicit NodeSearch(const Axis& axis)
+      : x_(axis.nodes().data()),
+        n_(static_cast<std::ptrdiff_t>(axis.nodes().size())),
+        inverse_spacing_(axis.is_uniform() ? 1 / axis.spacing() : 0.0),
+        uniform_(axis.is_uniform()) {}
+
+  /// The first node i with x_i >= lo; the node count when there is none.
+  std::ptrdiff_t first_at_least(double lo) const {
+    if (!(lo > x_[0])) return 0;
+    if (lo > x_[n_ - 1]) return n_;
+    if (!uniform_) return std::lower_bound(x_, x_ + n_, lo) - x_;
+    std::ptrdiff_t i = guess(std::ceil((lo - x_[0]) * inverse_spacing_));
+    while (i > 0 && x_[i - 1] >= lo) --i;
+    while (x_[i] < lo) ++i;  // stops at the last node at the latest
+    return i;
+  }
+
+  /// The last node i with x_i <= hi; -1 when there is none.
+  std::ptrdiff_t last_at_most(double hi) const {
+    if (hi < x_[0]) return -1;
+    if (!(hi < x_[n_ - 1])) return n_ - 1;
+    if (!uniform_) return std::upper_bound(x_, x_ + n_, hi) - x_ - 1;
+    std::ptrdiff_t i = guess(std::floor((hi - x_[0]) * inverse_spacing_));
+    while (i < n_ - 1 && x_[i + 1] <= hi) ++i;
+    while (x_[i] > hi) --i;  // stops at the first node at the latest
+    return i;
+  }
+
+ private:
+  std::ptrdiff_t guess(double index) const {  // inside the axis, and a valid integer
+    return static_cast<std::ptrdiff_t>(std::clamp(index, 0.0, double(n_ - 1)));
+  }
+  const double* x_;
+  std::ptrdiff_t n_;
+  double inverse_spacing_;
+  bool uniform_;
+};
+
 /// Indices [first, last] of the nodes of `axis` in [lo, hi]; first > last when there are none.
 inline std::pair<std::ptrdiff_t, std::ptrdiff_t> nodes_between(const Axis& axis, double lo, double hi) {
-  const auto& x = axis.nodes();
-  const auto n = static_cast<std::ptrdiff_t>(x.size());
-  if (hi < x.front() || lo > x.back()) return {1, 0};
-  std::ptrdiff_t first, last;
-  if (axis.is_uniform()) {
-    // Estimate from the spacing, then settle on the node coordinates themselves.
-    const double h = axis.spacing();
-    first = std::clamp(static_cast<std::ptrdiff_t>(std::ceil((lo - x.front()) / h)), std::ptrdiff_t{0}, n - 1);
-    last = std::clamp(static_cast<std::ptrdiff_t>(std::floor((hi - x.front()) / h)), std::ptrdiff_t{0}, n - 1);
-    while (first > 0 && x[first - 1] >= lo) --first;
-    while (first < n && x[first] < lo) ++first;
-    while (last < n - 1 && x[last + 1] <= hi) ++last;
-    while (last >= 0 && x[last] > hi) --last;
-  } else {
-    first = std::lower_bound(x.begin(), x.end(), lo) - x.begin();
-    last = std::upper_bound(x.begin(), x.end(), hi) - x.begin() - 1;
-  }
-  return {first, last};
+  const NodeSearch search(axis);
+  return {search.first_at_least(lo), search.last_at_most(hi)};
 }
 
 /// The largest number of nodes of `axis` inside any interval of length `width`.
@@ -98,6 +126,9 @@ void scatter(const ParticleStore<D>& particles, const Grid<D>& grid, double eps,
   std::size_t tile_count = 1;
   for (int d = 0; d < D; ++d) tile_count *= tiles[d];
 
+  std::array<const double*, D> node{};
+  for (int d = 0; d < D; ++d) node[d] = grid.axis(d).nodes().data();
+
   // Periodic images: shift s in {-1, 0, 1} along each periodic axis, 3^P combinations.
   int images = 1;
   std::array<int, D> image_stride{};
@@ -113,16 +144,30 @@ void scatter(const ParticleStore<D>& particles, const Grid<D>& grid, double eps,
     }
     return x;
   };
-  // The node box of a point, and the tile of its first node; false when no node is in reach.
-  auto box_of = [&](const Vec<D>& x, std::array<std::ptrdiff_t, D>& first, std::array<std::ptrdiff_t, D>& last,
-                    std::size_t& tile_index) {
+  // The node box of a point, [first, last] along each axis; the listing passes need only the
+  // tile of its first node, and whether any node is in reach (false: none).
+  std::array<NodeSearch, D> search = [&]<std::size_t... Axes>(std::index_sequence<Axes...>) {
+    return std::array<NodeSearch, D>{NodeSearch(grid.axis(Axes))...};
+  }(std::make_index_sequence<D>{});
+  std::array<std::vector<std::size_t>, D> tile_of_node;  // i / tile[d], without a division
+  for (int d = 0; d < D; ++d) {
+    tile_of_node[d].resize(shape[d]);
+    for (std::size_t i = 0; i < shape[d]; ++i) tile_of_node[d][i] = i / tile[d];
+  }
+  auto tile_of = [&](const Vec<D>& x, std::size_t& tile_index) {
     tile_index = 0;
     for (int d = D - 1; d >= 0; --d) {
-      std::tie(first[d], last[d]) = detail::nodes_between(grid.axis(d), x[d] - reach, x[d] + reach);
-      if (first[d] > last[d]) return false;
-      tile_index = tile_index * tiles[d] + static_cast<std::size_t>(first[d]) / tile[d];
+      const std::ptrdiff_t first = search[d].first_at_least(x[d] - reach);
+      if (first == std::ptrdiff_t(shape[d]) || node[d][first] > x[d] + reach) return false;
+      tile_index = tile_index * tiles[d] + tile_of_node[d][std::size_t(first)];
     }
     return true;
+  };
+  auto box_of = [&](const Vec<D>& x, std::array<std::ptrdiff_t, D>& first, std::array<std::ptrdiff_t, D>& last) {
+    for (int d = 0; d < D; ++d) {
+      first[d] = search[d].first_at_least(x[d] - reach);
+      last[d] = search[d].last_at_most(x[d] + reach);
+    }
   };
 
   // Entries (particle * images + image) listed tile by tile, in store order inside a tile:
@@ -138,13 +183,12 @@ void scatter(const ParticleStore<D>& particles, const Grid<D>& grid, double eps,
   };
   auto for_each_entry = [&](int c, auto&& f) {
     const auto [p0, p1] = chunk_range(c);
-    std::array<std::ptrdiff_t, D> first, last;
     std::size_t t;
     for (std::size_t p = p0; p < p1; ++p) {
       if constexpr (!WithDen)
         if (a(p) == 0) continue;  // adds only zeros to num (see scatter_numerator_to_grid)
       for (int image = 0; image < images; ++image)
-        if (box_of(image_point(p, image), first, last, t)) f(p * std::size_t(images) + std::size_t(image), t);
+        if (tile_of(image_point(p, image), t)) f(p * std::size_t(images) + std::size_t(image), t);
     }
   };
 #pragma omp parallel for schedule(static, 1) num_threads(chunks)
@@ -172,8 +216,6 @@ void scatter(const ParticleStore<D>& particles, const Grid<D>& grid, double eps,
     for_each_entry(c, [&](std::size_t e, std::size_t t) { entries[fill[t]++] = e; });
   }
 
-  std::array<const double*, D> node{};
-  for (int d = 0; d < D; ++d) node[d] = grid.axis(d).nodes().data();
   const std::ptrdiff_t row_stride1 = D > 1 ? static_cast<std::ptrdiff_t>(shape[0]) : 0;
   const std::ptrdiff_t row_stride2 = D > 2 ? static_cast<std::ptrdiff_t>(shape[0] * shape[1]) : 0;
 
@@ -182,8 +224,7 @@ void scatter(const ParticleStore<D>& particles, const Grid<D>& grid, double eps,
     const std::size_t p = entry / std::size_t(images);
     const Vec<D> x = image_point(p, static_cast<int>(entry % std::size_t(images)));
     std::array<std::ptrdiff_t, D> first, last;
-    std::size_t t;
-    box_of(x, first, last, t);
+    box_of(x, first, last);
     const double ap = a(p), bp = WithDen ? b(p) : 0.0;
     // One row along axis 0 at offsets d1, d2 along the other axes; the squared distance is
     // summed in the order of norm(), ((dx0^2 + dx1^2) + dx2^2), for the bits of value().
