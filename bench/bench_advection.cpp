@@ -189,9 +189,10 @@ void grid_sizes(benchmark::internal::Benchmark* b) {
     for (int per_axis : {46, 100, 215})
       for (int threads : {1, 2}) b->Args({per_axis, threads, 128, precision});
   for (int threads : {1, 2}) b->Args({100, threads, 64, 64});
-  // The 10^5 particles again in a field that fits in cache: their rate without the field's
-  // memory traffic.
-  for (int threads : {1, 2}) b->Args({46, threads, 32, 64});
+  // The 10^5 particles again in fields that fit in cache: 32^3 (0.8 MB, the second level),
+  // their rate without the field's memory traffic, and 64^3 (6.3 MB, the third level).
+  for (int grid : {32, 64})
+    for (int threads : {1, 2}) b->Args({46, threads, grid, 64});
 }
 
 void order_sizes(benchmark::internal::Benchmark* b) {

@@ -595,7 +595,7 @@ def scipy_figures(check_exe, listed, quick, m, tmp):
 
 # The headline comparison timed round by round: partrans's step, then SciPy's, again and again,
 # so that a slow spell of the machine (minutes long on a shared VM) falls on both programs.
-INTERLEAVED = dict(per_axis=100, grid=128, precision=64, rounds=3)
+INTERLEAVED = dict(per_axis=100, grid=128, precision=64, rounds=5)
 
 
 def interleaved_advection_figures(bench_exe, quick, m):
