@@ -16,7 +16,9 @@ advection comparison again, partrans and SciPy alternated round by round.
 results.json is a list of figures, each {name, value, unit, parameters, machine}: one per
 measured or derived number, with the machine as read at run time. The tables in
 docs/performance.md between <!-- bench:NAME --> and <!-- /bench:NAME --> are rewritten from
-results.json only, and only after a full run without --filter.
+results.json only, and only after a full run without --filter. A --quick or --filter run
+writes build/bench/results-partial.json instead, so that it never replaces a full run's
+results.json.
 """
 import argparse
 import csv
@@ -975,7 +977,8 @@ def main():
 
     build = Path(args.build_dir).resolve()
     out_dir = build / "bench"
-    results_path = out_dir / "results.json"
+    partial = args.quick or bool(args.filter)
+    results_path = out_dir / ("results-partial.json" if partial and not args.docs_only else "results.json")
     if args.docs_only:
         results = json.loads(results_path.read_text())
         if any(f["parameters"].get("quick") or f["parameters"].get("filter") for f in results):
