@@ -233,8 +233,11 @@ TEST(GridScatter, NodeRangesAreExact) {
   std::vector<double> stretched(29);
   for (std::size_t i = 0; i < stretched.size(); ++i) stretched[i] = -1.0 + 3.0 * std::pow(double(i) / 28.0, 1.7);
   const Axis axes[] = {Axis::uniform(-1.0, 2.0, 31), Axis::from_nodes(off_formula), Axis::from_nodes(stretched)};
+  const bool uniform[] = {true, true, false};
   std::mt19937 rng(11);
-  for (const Axis& axis : axes) {
+  for (std::size_t k = 0; k < std::size(axes); ++k) {
+    const Axis& axis = axes[k];
+    ASSERT_EQ(axis.is_uniform(), uniform[k]);
     const auto& x = axis.nodes();
     std::uniform_real_distribution<double> anywhere(x.front() - 0.5, x.back() + 0.5), width(0, 0.7);
     std::uniform_int_distribution<std::size_t> node(0, x.size() - 1);
