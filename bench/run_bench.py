@@ -309,9 +309,21 @@ def bench_figures(entries, m):
                                   **params))
             figures.append(figure("stream.triad_bytes_per_s_write_allocate", q["bytes_per_s_write_allocate"], "B/s", m,
                                   bytes_per_element=32, **params))
+        elif fam.startswith("ScatteredLines"):
+            params = {**common, "array_bytes": q.get("array_bytes"), "bytes_per_line": 64}
+            figures.append(figure("lines.scattered_lines_per_s", q["lines_per_s"], "lines/s", m, **params))
+        elif fam.startswith("LinesBesideArithmetic"):
+            work = LINES_BESIDE_ARITHMETIC_MODES[int(q.get("mode", a.get("mode", 0)))]
+            params = {**common, "work": work, "lines_per_item": q.get("lines_per_item"),
+                      "flops_per_item": q.get("flops_per_item"), "array_bytes": q.get("array_bytes")}
+            figures.append(figure("lines.beside_arithmetic_s_per_item", 1e-9 * q["ns_per_item"], "s", m, **params))
         else:
             figures.append(figure(f"other.{fam}.s_per_iteration", e["s_per_iteration"], "s", m, **common))
     return figures
+
+
+# bench_lines.cpp's LinesBesideArithmetic modes.
+LINES_BESIDE_ARITHMETIC_MODES = {0: "arithmetic", 1: "reads", 2: "both"}
 
 
 def stream_by_threads(figures):
@@ -340,6 +352,7 @@ def derived_figures(figures, m):
             out.append(figure(f["name"].split(".")[0] + ".peak_fraction", f["value"] / peak[p["threads"]],
                               "fraction of the peak rate of separate multiplies and adds", m, **p,
                               peak_flops_per_s=peak[p["threads"]]))
+    out += memory_line_figures(figures, m)
     for peer in (f for f in figures if f["name"] == "advection.scipy.particle_steps_per_s"):
         pp = peer["parameters"]
         for f in figures:
@@ -365,6 +378,40 @@ def derived_figures(figures, m):
 
 # ---------------------------------------------------------------------------------------------
 # Memory and the peers.
+
+def memory_line_figures(figures, m):
+    """How much of the scattered reads' time the arithmetic hides (LinesBesideArithmetic), and
+    the gridded step's time as the sum of its in-cache part and its field lines at the
+    scattered-line rate: the bound of a core that does not overlap the two."""
+    out = []
+    item = {f["parameters"]["work"]: f["value"] for f in figures if f["name"] == "lines.beside_arithmetic_s_per_item"}
+    if len(item) == 3:
+        p = next(f["parameters"] for f in figures if f["name"] == "lines.beside_arithmetic_s_per_item")
+        hidden = (item["arithmetic"] + item["reads"] - item["both"]) / item["reads"]
+        out.append(figure("lines.hidden_fraction", hidden, "fraction of the reads' time hidden by arithmetic", m,
+                          lines_per_item=p["lines_per_item"], flops_per_item=p["flops_per_item"],
+                          **{f"s_per_item_{k}": v for k, v in item.items()}))
+    line_rate = {f["parameters"]["threads"]: f["value"] for f in figures if f["name"] == "lines.scattered_lines_per_s"}
+    step = [f for f in figures if f["name"] == "advection.s_per_step" and f["parameters"]["family"] == "Rk4GridTrilinear"
+            and f["parameters"].get("precision") == 64]
+    for threads, rate in line_rate.items():
+        in_cache = [f for f in step if f["parameters"]["threads"] == threads and f["parameters"].get("grid") == 32]
+        if not in_cache:
+            continue
+        per_particle = in_cache[0]["value"] / in_cache[0]["parameters"]["particles"]
+        for f in step:
+            p = f["parameters"]
+            if p["threads"] != threads or p.get("grid") != 128:
+                continue
+            lines = p["field_bytes_per_particle_step"] * p["particles"] / 64
+            compute, fetch = per_particle * p["particles"], lines / rate
+            out.append(figure("advection.line_bound_s_per_step", compute + fetch, "s", m, benchmark=p["benchmark"],
+                              threads=threads, particles=p["particles"], grid=p["grid"], precision=p["precision"],
+                              field_lines_per_step=lines, in_cache_s=compute, lines_s=fetch,
+                              in_cache_benchmark=in_cache[0]["parameters"]["benchmark"], lines_per_s=rate,
+                              measured_s=f["value"]))
+    return out
+
 
 def run_json(cmd, env=None, timeout=1800):
     """Runs a command whose last line of stdout is JSON; returns (exit status, parsed or None)."""
@@ -865,6 +912,36 @@ def render_tables(results):
         rows.append([p["threads"], f"3 × {p['array_bytes'] / 1e6:.0f} MB", f"{f['value'] / 1e9:.1f} GB/s",
                      f"{wa / 1e9:.1f} GB/s" if wa else "–"])
     tables["stream"] = table(["threads", "arrays", "triad, 24 B per element", "counting write-allocate, 32 B"], rows)
+
+    rows = []
+    for f in sorted(find("lines.scattered_lines_per_s"), key=lambda f: f["parameters"]["threads"]):
+        p = f["parameters"]
+        rows.append([p["threads"], f"{p['array_bytes'] / 1e6:.0f} MB", sci(f["value"]),
+                     f"{64 * f['value'] / 1e9:.1f} GB/s", f"{1e9 / f['value'] * p['threads']:.1f} ns"])
+    tables["scattered_lines"] = (table(["threads", "array", "lines per second", "bytes per second (64 per line)",
+                                        "time per line and thread"], rows) if rows else "_Not measured._")
+    hidden = find("lines.hidden_fraction")
+    if hidden:
+        p = hidden[0]["parameters"]
+        a, r, b = (p[f"s_per_item_{k}"] for k in ("arithmetic", "reads", "both"))
+        tables["lines_beside_arithmetic"] = table(
+            ["item", "arithmetic alone", "reads alone", "both in one loop", "longer of the two", "their sum",
+             "share of the reads' time hidden"],
+            [[f"{p['lines_per_item']:.0f} scattered lines, {p['flops_per_item']:.0f} flops", seconds(a), seconds(r),
+              seconds(b), seconds(max(a, r)), seconds(a + r), f"{100 * hidden[0]['value']:.0f} %"]])
+    else:
+        tables["lines_beside_arithmetic"] = "_Not measured._"
+    rows = []
+    for f in sorted(find("advection.line_bound_s_per_step"),
+                    key=lambda f: (f["parameters"]["particles"], f["parameters"]["threads"])):
+        p = f["parameters"]
+        rows.append([sci(p["particles"], 2), f"{p['grid']}³", f"float{p['precision']}", p["threads"],
+                     f"{p['field_lines_per_step'] / p['particles']:.3g}", seconds(p["in_cache_s"]), seconds(p["lines_s"]),
+                     seconds(f["value"]), seconds(p["measured_s"]), f"{p['measured_s'] / f['value']:.2f}"])
+    tables["advection_line_bound"] = (table(
+        ["particles", "grid", "field values", "threads", "field lines per particle-step", "in-cache part",
+         "lines at the scattered-line rate", "sum", "measured step", "measured over sum"], rows)
+        if rows else "_Not measured._")
 
     rows = []
     for threads in sorted({f["parameters"]["threads"] for f in find("peak.flops_per_s")}):
