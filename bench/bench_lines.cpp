@@ -3,7 +3,7 @@
 // a large gridded field, whose corner rows each need lines of their own from main memory
 // (the STREAM triad is the bound for lines read in order):
 //   build/bin/partrans_bench --benchmark_filter='ScatteredLines|LinesBesideArithmetic'
-// The array is a std::vector<double> of 64 MB, allocated as a gridded field's values are
+// The array is a std::vector<double> of 64 MiB, allocated as a gridded field's values are
 // (same page size). Every read takes one double from a line chosen at random beforehand, and
 // the line `ahead` reads later is asked for with a prefetch, as the advection step asks for
 // the next tile's corner rows.
@@ -27,7 +27,7 @@
 
 namespace {
 
-constexpr std::size_t array_doubles = std::size_t{8} << 20;  // 64 MB
+constexpr std::size_t array_doubles = std::size_t{8} << 20;  // 64 MiB
 constexpr std::size_t doubles_per_line = 8;
 constexpr std::size_t lines_in_array = array_doubles / doubles_per_line;
 constexpr std::ptrdiff_t ahead = 64;  // reads between a line's prefetch and its read

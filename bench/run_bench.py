@@ -916,7 +916,7 @@ def render_tables(results):
     rows = []
     for f in sorted(find("lines.scattered_lines_per_s"), key=lambda f: f["parameters"]["threads"]):
         p = f["parameters"]
-        rows.append([p["threads"], f"{p['array_bytes'] / 1e6:.0f} MB", sci(f["value"]),
+        rows.append([p["threads"], f"{p['array_bytes'] / 2**20:.0f} MiB", sci(f["value"]),
                      f"{64 * f['value'] / 1e9:.1f} GB/s", f"{1e9 / f['value'] * p['threads']:.1f} ns"])
     tables["scattered_lines"] = (table(["threads", "array", "lines per second", "bytes per second (64 per line)",
                                         "time per line and thread"], rows) if rows else "_Not measured._")
@@ -928,7 +928,7 @@ def render_tables(results):
             ["item", "arithmetic alone", "reads alone", "both in one loop", "longer of the two", "their sum",
              "share of the reads' time hidden"],
             [[f"{p['lines_per_item']:.0f} scattered lines, {p['flops_per_item']:.0f} flops", seconds(a), seconds(r),
-              seconds(b), seconds(max(a, r)), seconds(a + r), f"{100 * hidden[0]['value']:.0f} %"]])
+              seconds(b), seconds(max(a, r)), seconds(a + r), f"{100 * hidden[0]['value']:.0f} %".replace("-", "−")]])
     else:
         tables["lines_beside_arithmetic"] = "_Not measured._"
     rows = []
