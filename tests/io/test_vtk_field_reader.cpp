@@ -32,6 +32,16 @@
 #include "partrans/io/vtk_writer.hpp"
 #include "temp_folder.hpp"
 
+#if defined(__SANITIZE_ADDRESS__)
+// For the asan preset: VTK 9.1's legacy unstructured-grid reader leaks the arrays of a mesh
+// it fails to read (vtkUnstructuredGridReader::ReadMeshSimple returns early on a short read
+// without freeing them), and TruncatedFilesAreIoErrorsAndPrintNothing reads truncated files
+// on purpose. VTK's libraries keep no frame pointers, so the allocations' stacks reach that
+// frame only with the slow unwinder.
+extern "C" const char* __asan_default_options() { return "fast_unwind_on_malloc=0"; }
+extern "C" const char* __lsan_default_suppressions() { return "leak:vtkUnstructuredGridReader::ReadMeshSimple\n"; }
+#endif
+
 namespace fs = std::filesystem;
 using namespace partrans;
 using partrans::io::openfoam_times;
