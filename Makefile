@@ -1,8 +1,10 @@
 # partrans: the two set-up commands are `make demo` and `make test`.
 # Both install missing Debian packages first (scripts/install-deps.sh).
 JOBS ?= $(shell nproc)
+# CMakePresets.json: release (build/), dev (build-dev/, warnings are errors), asan (build-asan/,
+# address and undefined-behaviour sanitizers). `make test PRESET=asan` runs every test there.
 PRESET ?= release
-BUILD_DIR := build
+BUILD_DIR := $(if $(filter release,$(PRESET)),build,build-$(PRESET))
 
 .PHONY: all deps configure build test demo bench clean
 

@@ -6,6 +6,9 @@ target_compile_options(partrans_warnings INTERFACE
 
 add_library(partrans_sanitizers INTERFACE)
 if(PARTRANS_SANITIZE)
-  target_compile_options(partrans_sanitizers INTERFACE -fsanitize=address,undefined -fno-omit-frame-pointer)
+  # -fno-sanitize-recover: undefined behaviour stops the program (a failed test), where by
+  # default it would only be printed.
+  target_compile_options(partrans_sanitizers INTERFACE -fsanitize=address,undefined -fno-sanitize-recover=all
+                         -fno-omit-frame-pointer)
   target_link_options(partrans_sanitizers INTERFACE -fsanitize=address,undefined)
 endif()
