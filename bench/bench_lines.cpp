@@ -10,7 +10,8 @@
 //   ScatteredLines: reads only, on 1 or 2 threads (each its own lines).
 //     Counters: lines_per_s, bytes_per_s (64 per line), over all threads.
 //   LinesBesideArithmetic: one thread; items of 4 line reads and a fixed amount of
-//     independent vector arithmetic (multiplies and adds in registers, as in PeakArithmetic),
+//     independent vector arithmetic (multiplies and adds in registers, as in PeakArithmetic:
+//     vector_chains.hpp),
 //     with mode 0: the arithmetic alone, 1: the reads alone, 2: both in the same loop.
 //     Counter ns_per_item. When fetching overlaps fully with arithmetic, mode 2 takes as long
 //     as the longer of modes 0 and 1; when not at all, as long as their sum.
@@ -24,6 +25,7 @@
 #include <vector>
 
 #include "partrans/core/lanes.hpp"
+#include "vector_chains.hpp"
 
 namespace {
 
@@ -83,46 +85,16 @@ void ScatteredLines(benchmark::State& state) {
   state.counters["threads"] = threads;
 }
 
-using partrans::lanes::Real;
-constexpr int chains = 16;
+using partrans::bench::Chains;
+using partrans::bench::chains;
 constexpr int rounds_per_item = 32;  // 512 vector operations: about twice the 4 reads' time here
 constexpr int lines_per_item = 4;
-
-/// An empty instruction that claims to change every chain (see bench_peak.cpp).
-inline void keep_in_registers(std::array<Real, chains>& v) {
-#if defined(__x86_64__) || defined(__i386__)
-  asm volatile("" : "+v"(v[0]), "+v"(v[1]), "+v"(v[2]), "+v"(v[3]), "+v"(v[4]), "+v"(v[5]), "+v"(v[6]), "+v"(v[7]));
-  asm volatile("" : "+v"(v[8]), "+v"(v[9]), "+v"(v[10]), "+v"(v[11]), "+v"(v[12]), "+v"(v[13]), "+v"(v[14]),
-               "+v"(v[15]));
-#else
-  benchmark::DoNotOptimize(v);
-#endif
-}
-
-/// `rounds_per_item` rounds of the chains, on a copy that the compiler keeps in registers
-/// (the chains are written back once, not after every round).
-[[gnu::always_inline]] inline void chain_rounds(std::array<Real, chains>& chains_in_memory, const Real& factor,
-                                                const Real& increment) {
-  std::array<Real, chains> v = chains_in_memory;
-  for (int r = 0; r < rounds_per_item; ++r) {
-#pragma GCC unroll 16
-    for (int c = 0; c < chains; c += 2) {
-      v[c] = v[c] * factor;
-      v[c + 1] = v[c + 1] + increment;
-    }
-    keep_in_registers(v);
-  }
-  chains_in_memory = v;
-}
 
 /// Items of `lines_per_item` reads (when `reads`) and `rounds_per_item` rounds of the chains
 /// (when `arithmetic`). The reads do not feed the chains, so nothing but the processor stops
 /// the two from running at the same time.
 double items(const double* a, const std::vector<std::uint32_t>& lines, bool reads, bool arithmetic) {
-  const Real factor = partrans::lanes::splat(0.999999), increment = partrans::lanes::splat(1e-9);
-  std::array<Real, chains> v;
-#pragma GCC unroll 16
-  for (int c = 0; c < chains; ++c) v[c] = partrans::lanes::splat(1.0 + c);
+  Chains v = partrans::bench::start_chains(1.0);
   const auto n = static_cast<std::ptrdiff_t>(lines.size()) / lines_per_item;
   double sum = 0;
   for (std::ptrdiff_t item = 0; item < n; ++item) {
@@ -133,13 +105,9 @@ double items(const double* a, const std::vector<std::uint32_t>& lines, bool read
           __builtin_prefetch(a + std::size_t{line[ahead + l]} * doubles_per_line, 0, 3);
       for (int l = 0; l < lines_per_item; ++l) sum += a[std::size_t{line[l]} * doubles_per_line];
     }
-    if (arithmetic) chain_rounds(v, factor, increment);
+    if (arithmetic) partrans::bench::multiply_add_rounds(v, rounds_per_item);
   }
-  Real total{};
-#pragma GCC unroll 16
-  for (int c = 0; c < chains; ++c) total += v[c];
-  for (int q = 0; q < partrans::lanes::width; ++q) sum += total[q];
-  return sum;
+  return sum + partrans::bench::total(v);
 }
 
 void LinesBesideArithmetic(benchmark::State& state) {

@@ -18,66 +18,23 @@
 #include <immintrin.h>
 #endif
 
-#include <array>
 #include <cstdint>
 
 #include "partrans/core/lanes.hpp"
+#include "vector_chains.hpp"
 
 namespace {
 
+using partrans::bench::Chains;
+using partrans::bench::chains;
 using partrans::lanes::Real;
-constexpr int chains = 16;  // 2 units x 4 cycles latency x 2 kinds of operation, with room
 constexpr std::int64_t rounds = 1 << 16;
 
-/// An empty instruction that claims to change every chain, so that the compiler keeps them
-/// in registers and cannot fold the rounds together ("v": any vector register, x86 only;
-/// elsewhere the chains go through memory, which understates the rate).
-inline void keep_in_registers(std::array<Real, chains>& v) {
-#if defined(__x86_64__) || defined(__i386__)
-  asm volatile("" : "+v"(v[0]), "+v"(v[1]), "+v"(v[2]), "+v"(v[3]), "+v"(v[4]), "+v"(v[5]), "+v"(v[6]), "+v"(v[7]));
-  asm volatile("" : "+v"(v[8]), "+v"(v[9]), "+v"(v[10]), "+v"(v[11]), "+v"(v[12]), "+v"(v[13]), "+v"(v[14]),
-               "+v"(v[15]));
-#else
-  benchmark::DoNotOptimize(v);
-#endif
-}
-
-/// The sum of every lane of every chain (the chains are indexed by constants only, so that
-/// the compiler can keep them in registers).
-inline double total(const std::array<Real, chains>& v) {
-  Real sum{};
-#pragma GCC unroll 16
-  for (int c = 0; c < chains; ++c) sum += v[c];
-  double s = 0;
-  for (int q = 0; q < partrans::lanes::width; ++q) s += sum[q];
-  return s;
-}
-
-/// The chains, started from seed + c, after `rounds` applications of round(v); the values
-/// stay finite and normal through all of them (multiplies by a number just below 1, adds of a
-/// small one).
-template <class Round>
-double run_chains(double seed, Round round) {
-  std::array<Real, chains> v;
-#pragma GCC unroll 16
-  for (int c = 0; c < chains; ++c) v[c] = partrans::lanes::splat(seed + c);
-  for (std::int64_t r = 0; r < rounds; ++r) {
-    round(v);
-    keep_in_registers(v);
-  }
-  return total(v);
-}
-const Real factor = partrans::lanes::splat(0.999999), increment = partrans::lanes::splat(1e-9);
-
-/// A multiply in half the chains, an add in the other half.
+/// A multiply in half the chains, an add in the other half, started from seed + c.
 double separate_chains(double seed) {
-  return run_chains(seed, [](std::array<Real, chains>& v) {
-#pragma GCC unroll 16
-    for (int c = 0; c < chains; c += 2) {
-      v[c] = v[c] * factor;
-      v[c + 1] = v[c + 1] + increment;
-    }
-  });
+  Chains v = partrans::bench::start_chains(seed);
+  partrans::bench::multiply_add_rounds(v, rounds);
+  return partrans::bench::total(v);
 }
 
 #if defined(__AVX512F__) || defined(__FMA__)
@@ -95,12 +52,16 @@ inline Real fused_multiply_add(const Real& v, const Real& m, const Real& a) {
 #endif
 }
 
-/// A fused multiply-add in every chain.
+/// A fused multiply-add in every chain, started from seed + c.
 double fused_chains(double seed) {
-  return run_chains(seed, [](std::array<Real, chains>& v) {
+  const Real factor = partrans::lanes::splat(0.999999), increment = partrans::lanes::splat(1e-9);
+  Chains v = partrans::bench::start_chains(seed);
+  for (std::int64_t r = 0; r < rounds; ++r) {
 #pragma GCC unroll 16
     for (int c = 0; c < chains; ++c) v[c] = fused_multiply_add(v[c], factor, increment);
-  });
+    partrans::bench::keep_in_registers(v);
+  }
+  return partrans::bench::total(v);
 }
 constexpr bool has_fused = true;
 #else

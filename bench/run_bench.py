@@ -376,9 +376,6 @@ def derived_figures(figures, m):
     return out
 
 
-# ---------------------------------------------------------------------------------------------
-# Memory and the peers.
-
 def memory_line_figures(figures, m):
     """How much of the scattered reads' time the arithmetic hides (LinesBesideArithmetic), and
     the gridded step's time as the sum of its in-cache part and its field lines at the
@@ -412,6 +409,9 @@ def memory_line_figures(figures, m):
                               measured_s=f["value"]))
     return out
 
+
+# ---------------------------------------------------------------------------------------------
+# Memory and the peers.
 
 def run_json(cmd, env=None, timeout=1800):
     """Runs a command whose last line of stdout is JSON; returns (exit status, parsed or None)."""
