@@ -1,5 +1,5 @@
-// The vector lanes of lanes.hpp, the gridded RK4 step built on them (grid_field.hpp) and the
-// scatter's rows (grid_scatter.hpp).
+// The vector lanes of lanes.hpp, the gridded RK4 step built on them (grid_field.hpp), the
+// scatter's rows (grid_scatter.hpp) and the random walk (diffusion.hpp).
 // This file is compiled three times (tests/core/CMakeLists.txt): for the build machine, for
 // x86-64 with AVX2 and without AVX-512 (4 lanes), and for plain x86-64 (2 lanes). Each build
 // checks it got the width it was compiled for, and that the step gives the bits of the
@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "partrans/core/analytic_flows.hpp"
+#include "partrans/core/diffusion.hpp"
 #include "partrans/core/grid_field.hpp"
 #include "partrans/core/grid_scatter.hpp"
 #include "partrans/core/integrator.hpp"
@@ -274,6 +275,95 @@ TEST(Lanes, RectilinearGridStepGivesTheBitsOfTheBatchedStages) {
     start2.add({-0.1 + 1.2 * std::fmod(k * 0.618034, 1.0), -0.1 + 1.2 * std::fmod(k * 0.41421, 1.0)}, 1e-3, 1);
   expect_bits_of_batched_stages<2>(
       GridVelocityField<2>(g2, sample_on_grid<2>(swirl, g2, {0.0}), Interpolation::linear), start2, 0.07);
+}
+
+template <int D>
+void expect_normals_in_lanes_are_the_scalar_ones() {
+  // Ids across the whole 64-bit range, the last lanes of a block included.
+  std::vector<std::uint64_t> ids(5 * lanes::width);
+  for (std::size_t i = 0; i < ids.size(); ++i) ids[i] = i * 0x9e3779b97f4a7c15ULL + (i % 3 == 0 ? ~0ULL - i : i);
+  for (const auto& [seed, step] : {std::pair<std::uint64_t, std::uint64_t>{1, 1}, {7, 3}, {~0ULL, 123456789}})
+    for (std::size_t start = 0; start < ids.size(); start += lanes::width) {
+      const auto id = lanes::from_lanes<lanes::Bits>([&](int q) { return ids[start + std::size_t(q)]; });
+      const auto xi = detail::standard_normals_in_lanes<D>(seed, id, step);
+      for (int q = 0; q < lanes::width; ++q) {
+        const Vec<D> scalar = detail::standard_normals<D>(seed, id[q], step);
+        for (int a = 0; a < D; ++a)
+          EXPECT_EQ(std::bit_cast<std::uint64_t>(xi[a][q]), std::bit_cast<std::uint64_t>(scalar[a]))
+              << "D " << D << " seed " << seed << " id " << id[q] << " axis " << a;
+      }
+    }
+}
+
+TEST(Lanes, RandomWalkNormalsAreTheScalarNormals) {
+  expect_normals_in_lanes_are_the_scalar_ones<1>();
+  expect_normals_in_lanes_are_the_scalar_ones<2>();
+  expect_normals_in_lanes_are_the_scalar_ones<3>();
+}
+
+/// The random walk one particle at a time, as it was written before it went into lanes.
+/// Returns how many coordinates were wrapped or reflected.
+template <int D>
+std::size_t scalar_random_walk(ParticleStore<D>& particles, const Box<D>& domain, const std::array<bool, D>& periodic,
+                        double sigma, std::uint64_t seed, std::uint64_t step) {
+  std::size_t at_faces = 0;
+  for (std::size_t p = 0; p < particles.size(); ++p) {
+    const Vec<D> xi = detail::standard_normals<D>(seed, particles.id[p], step);
+    for (int a = 0; a < D; ++a) {
+      double& x = particles.position[a][p];
+      x += sigma * xi[a];
+      at_faces += !(x >= domain.lower[a] && x < domain.upper[a]);
+      if (periodic[a]) {
+        const double period = domain.extent(a);
+        if (x < domain.lower[a] || x >= domain.upper[a]) x -= period * std::floor((x - domain.lower[a]) / period);
+      } else {
+        x = detail::reflect_into(x, domain.lower[a], domain.upper[a]);
+      }
+    }
+  }
+  return at_faces;
+}
+
+template <int D>
+void expect_random_walk_bits_of_the_scalar_walk(std::size_t n) {
+  Box<D> box;
+  for (int a = 0; a < D; ++a) box.lower[a] = -0.5 + 0.25 * a, box.upper[a] = 1.0 + 0.5 * a;
+  std::array<bool, D> periodic{};
+  periodic[0] = true;  // the other axes have walls
+  ParticleStore<D> particles;
+  for (std::size_t k = 0; k < n; ++k) {
+    Vec<D> x;
+    // Many points near the faces, so that steps of about 0.2 wrap and reflect some of them.
+    for (int a = 0; a < D; ++a)
+      x[a] = box.lower[a] + box.extent(a) * std::fmod(double(k) * (0.618034 + 0.1 * a), 1.0) * (k % 2 ? 1.0 : 0.05);
+    particles.add(x, 1e-3, 1);
+  }
+  particles.id[n / 2] = ~0ULL;  // an id beyond the double range
+  ParticleStore<D> expected = particles;
+  const double diffusivity = 0.02, dt = 1.0, sigma = std::sqrt(2 * diffusivity * dt);
+  std::size_t at_faces = 0;
+  for (std::uint64_t step = 1; step <= 3; ++step) {
+    random_walk<D>(particles, box, periodic, diffusivity, dt, 42, step);
+    at_faces += scalar_random_walk<D>(expected, box, periodic, sigma, 42, step);
+  }
+  for (int a = 0; a < D; ++a)
+    for (std::size_t p = 0; p < n; ++p) {
+      EXPECT_EQ(std::bit_cast<std::uint64_t>(particles.position[a][p]),
+                std::bit_cast<std::uint64_t>(expected.position[a][p]))
+          << "D " << D << " n " << n << " particle " << p << " axis " << a;
+      EXPECT_TRUE(particles.position[a][p] >= box.lower[a] && particles.position[a][p] <= box.upper[a]);
+    }
+  if (n > 8) {
+    EXPECT_GT(at_faces, 0u) << "D " << D;  // the case wraps and reflects some points
+  }
+}
+
+TEST(Lanes, RandomWalkGivesTheBitsOfTheScalarWalk) {
+  for (std::size_t n : {std::size_t(1), std::size_t(lanes::width), std::size_t(7 * lanes::width + 3)}) {
+    expect_random_walk_bits_of_the_scalar_walk<1>(n);
+    expect_random_walk_bits_of_the_scalar_walk<2>(n);
+    expect_random_walk_bits_of_the_scalar_walk<3>(n);
+  }
 }
 
 }  // namespace

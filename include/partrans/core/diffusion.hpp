@@ -31,6 +31,7 @@
 #include "partrans/core/cell_list.hpp"
 #include "partrans/core/error.hpp"
 #include "partrans/core/kernels.hpp"
+#include "partrans/core/lanes.hpp"
 #include "partrans/core/mass_ledger.hpp"
 #include "partrans/core/particles.hpp"
 
@@ -95,17 +96,21 @@ struct PseWorkspace {
 
 namespace detail {
 
-/// SplitMix64 (Steele, Lea & Flood 2014): a bijective mixer of 64-bit words.
-constexpr std::uint64_t splitmix64(std::uint64_t z) {
+/// SplitMix64 (Steele, Lea & Flood 2014): a bijective mixer of 64-bit words. Word is
+/// std::uint64_t or a vector of them (lanes::Bits), mixed lane by lane with the same bits.
+template <class Word>
+constexpr Word splitmix64(Word z) {
   z += 0x9e3779b97f4a7c15ULL;
   z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
   z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
   return z ^ (z >> 31);
 }
 
-/// 64 random bits as a pure function of the counter (seed, id, step, k).
-constexpr std::uint64_t counter_hash(std::uint64_t seed, std::uint64_t id, std::uint64_t step, std::uint64_t k) {
-  return splitmix64(splitmix64(splitmix64(splitmix64(seed) ^ id) ^ step) ^ k);
+/// 64 random bits as a pure function of the counter (seed, id, step, k); id may be a vector
+/// of ids (Word as in splitmix64).
+template <class Word>
+constexpr Word counter_hash(std::uint64_t seed, Word id, std::uint64_t step, std::uint64_t k) {
+  return splitmix64<Word>(splitmix64<Word>(splitmix64<Word>(splitmix64(seed) ^ id) ^ step) ^ k);
 }
 
 /// D standard normals for particle `id` at step `step`: Box-Muller on the uniform pairs of
@@ -123,6 +128,27 @@ Vec<D> standard_normals(std::uint64_t seed, std::uint64_t id, std::uint64_t step
     const double phi = 2 * std::numbers::pi * u2;
     xi[2 * j] = r * std::cos(phi);
     if (2 * j + 1 < D) xi[2 * j + 1] = r * std::sin(phi);
+  }
+  return xi;
+}
+
+/// standard_normals of the ids in the lanes of `id`, lane by lane with the same bits: the
+/// hash, the uniforms, the square root and the products in vector lanes, and glibc's
+/// log, cos and sin once per lane (a vector version of them would not keep their bits).
+template <int D>
+std::array<lanes::Real, D> standard_normals_in_lanes(std::uint64_t seed, const lanes::Bits& id, std::uint64_t step) {
+  using lanes::Real;
+  constexpr double unit = 0x1.0p-53;
+  std::array<Real, D> xi{};
+  for (int j = 0; 2 * j < D; ++j) {
+    const auto k = static_cast<std::uint64_t>(2 * j);
+    // (h >> 11) + 1 <= 2^53: converted exactly, as the scalar conversion.
+    const Real u1 = __builtin_convertvector((counter_hash(seed, id, step, k) >> 11) + 1, Real) * unit;
+    const Real u2 = __builtin_convertvector(counter_hash(seed, id, step, k + 1) >> 11, Real) * unit;
+    const Real r = lanes::sqrt(-2.0 * lanes::from_lanes<Real>([&](int q) { return std::log(u1[q]); }));
+    const Real phi = 2 * std::numbers::pi * u2;
+    xi[2 * j] = r * lanes::from_lanes<Real>([&](int q) { return std::cos(phi[q]); });
+    if (2 * j + 1 < D) xi[2 * j + 1] = r * lanes::from_lanes<Real>([&](int q) { return std::sin(phi[q]); });
   }
   return xi;
 }
@@ -155,19 +181,32 @@ void random_walk(ParticleStore<D>& particles, const Box<D>& domain,
   if (diffusivity == 0 || dt == 0) return;
   const double sigma = std::sqrt(2 * diffusivity * dt);
   const auto n = static_cast<std::ptrdiff_t>(particles.size());
+  const std::ptrdiff_t blocks = (n + lanes::width - 1) / lanes::width;
+  // A block of particles at a time in vector lanes: each lane does the operations of the
+  // scalar walk (standard_normals, then the displacement), so the bits are the same.
 #pragma omp parallel for schedule(static)
-  for (std::ptrdiff_t i = 0; i < n; ++i) {
-    const auto p = static_cast<std::size_t>(i);
-    const Vec<D> xi = detail::standard_normals<D>(seed, particles.id[p], step);
+  for (std::ptrdiff_t b = 0; b < blocks; ++b) {
+    const std::ptrdiff_t start = b * lanes::width, m = std::min<std::ptrdiff_t>(lanes::width, n - start);
+    const std::uint64_t* id = particles.id.data() + start;
+    // Lanes past the last particle repeat its first id: computed, never stored.
+    const auto ids = lanes::from_lanes<lanes::Bits>([&](int q) { return id[q < m ? q : 0]; });
+    const auto xi = detail::standard_normals_in_lanes<D>(seed, ids, step);
     for (int a = 0; a < D; ++a) {
-      double& x = particles.position[a][p];
-      x += sigma * xi[a];
-      if (periodic[a]) {
-        const double period = domain.extent(a);
-        if (x < domain.lower[a] || x >= domain.upper[a]) x -= period * std::floor((x - domain.lower[a]) / period);
-      } else {
-        x = detail::reflect_into(x, domain.lower[a], domain.upper[a]);
-      }
+      double* px = particles.position[a].data() + start;
+      lanes::Real x = lanes::load(px, m) + sigma * xi[a];
+      const double lower = domain.lower[a], upper = domain.upper[a];
+      const auto inside = periodic[a] ? (x >= lower) & (x < upper) : (x >= lower) & (x <= upper);
+      if (!lanes::all(inside))
+        for (int q = 0; q < lanes::width; ++q) {
+          if (inside[q]) continue;
+          if (periodic[a]) {
+            const double period = domain.extent(a);
+            x[q] -= period * std::floor((x[q] - lower) / period);
+          } else {
+            x[q] = detail::reflect_into(x[q], lower, upper);
+          }
+        }
+      lanes::store(px, x, m);
     }
   }
 }

@@ -32,6 +32,8 @@ inline constexpr int width = 2;
 using Real = double __attribute__((vector_size(width * sizeof(double))));
 /// Also the type of a comparison of two Real: -1 in a lane where it holds, 0 elsewhere.
 using Index = std::int64_t __attribute__((vector_size(width * sizeof(std::int64_t))));
+/// Unsigned 64-bit words, for hashing lane by lane (shifts are logical, products wrap).
+using Bits = std::uint64_t __attribute__((vector_size(width * sizeof(std::uint64_t))));
 
 /// f(0), ..., f(width - 1) as the lanes of one initialiser, which compilers build with a
 /// broadcast or a tree of loads and inserts (a loop assigning the lanes one by one becomes a
