@@ -299,6 +299,14 @@ def bench_figures(entries, m):
             candidates_per_s = q["kernel_evals_per_s"] * (q.get("candidates") or 0) / (q.get("kernel_evals") or 1)
             figures.append(figure("reconstruction.flops_per_s", candidates_per_s * FLOPS_PER_KERNEL_EVAL,
                                   "flop/s", m, **params))
+        elif fam.startswith("RandomWalk"):
+            particles = int(q.get("particles", 0))
+            params = {**common, "particles": particles, "dimension": 3,
+                      "normals_per_particle_step": 3, "libm_calls_per_particle_step": "2 log, 1 sincos, 1 cos"}
+            figures.append(figure("diffusion.random_walk_particle_steps_per_s",
+                                  q.get("items_per_second", particles / e["s_per_iteration"]), "particle-steps/s", m,
+                                  **params))
+            figures.append(figure("diffusion.random_walk_s_per_step", e["s_per_iteration"], "s", m, **params))
         elif fam.startswith("PeakArithmetic"):
             fused = bool(q.get("fused", a.get("fused", 0)))
             params = {**common, "fused": fused, "lanes": int(q.get("lanes", 0))}
@@ -968,6 +976,15 @@ def render_tables(results):
                             f"(peak after each phase: {phases}).")
     else:
         tables["memory"] = "_Not measured._"
+
+    rows = []
+    for f in sorted(find("diffusion.random_walk_particle_steps_per_s"), key=lambda f: f["parameters"]["threads"]):
+        p = f["parameters"]
+        step = one("diffusion.random_walk_s_per_step", benchmark=p["benchmark"])
+        rows.append([sci(p["particles"], 2), p["threads"], seconds(step), sci(f["value"]),
+                     f"{1e9 * step * p['threads'] / p['particles']:.0f} ns"])
+    tables["random_walk"] = (table(["particles", "threads", "time per step", "particle-steps per second",
+                                    "time per particle and thread"], rows) if rows else "_Not measured._")
 
     tables["whole_run"] = whole_run_table(find)
     tables["summary"] = summary_table(find, one)
