@@ -1,6 +1,5 @@
 #pragma once
 // The particle store: structure of arrays, one entry per particle, no per-particle objects.
-#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdint>
@@ -67,24 +66,18 @@ struct ParticleStore {
 
   /// Keeps the particles for which keep[p] is true, in their order.
   void compact(const std::vector<char>& keep) {
-    // Run by run: the particles between two removed ones move together, one copy per array
-    // (to a lower index, which std::copy allows).
-    const std::size_t n = size();
-    std::size_t out = 0, p = 0;
-    while (p < n) {
-      while (p < n && !keep[p]) ++p;
-      const std::size_t run = p;
-      while (p < n && keep[p]) ++p;
-      if (out != run) {
-        const auto move = [&](auto& v) { std::copy(v.begin() + run, v.begin() + p, v.begin() + out); };
-        for (auto& x : position) move(x);
-        move(nominal_volume);
-        move(log_volume);
-        move(concentration);
-        move(weight);
-        move(id);
+    std::size_t out = 0;
+    for (std::size_t p = 0; p < size(); ++p) {
+      if (!keep[p]) continue;
+      if (out != p) {
+        for (auto& x : position) x[out] = x[p];
+        nominal_volume[out] = nominal_volume[p];
+        log_volume[out] = log_volume[p];
+        concentration[out] = concentration[p];
+        weight[out] = weight[p];
+        id[out] = id[p];
       }
-      out += p - run;
+      ++out;
     }
     for (auto& x : position) x.resize(out);
     nominal_volume.resize(out);
