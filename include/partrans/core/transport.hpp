@@ -124,30 +124,23 @@ public:
     if (!particles_.empty()) {
       // ln V_p - ln v_p. The nominal volumes take a few distinct values (one per seeding
       // lattice or inflow patch, mixed by sorting), so their logs are kept in a small cache
-      // (one per thread) instead of taking one per particle; the same values as std::log each
-      // time. The particles are finite here, so the extremes do not depend on the thread count.
+      // instead of taking one per particle; the same values as std::log each time.
       double lo = INFINITY, hi = -INFINITY;
-      const auto n = static_cast<std::ptrdiff_t>(particles_.size());
-#pragma omp parallel reduction(min : lo) reduction(max : hi)
-      {
-        std::array<double, 4> volume, log_volume;
-        volume.fill(NAN), log_volume.fill(NAN);
-        std::size_t replace = 0;
-#pragma omp for schedule(static)
-        for (std::ptrdiff_t i = 0; i < n; ++i) {
-          const auto p = static_cast<std::size_t>(i);
-          const double v = particles_.nominal_volume[p];
-          std::size_t k = 0;
-          while (k < volume.size() && !(volume[k] == v)) ++k;
-          if (k == volume.size()) {
-            k = replace;
-            replace = (replace + 1) % volume.size();
-            volume[k] = v, log_volume[k] = std::log(v);
-          }
-          const double r = particles_.log_volume[p] - log_volume[k];
-          lo = std::min(lo, r);
-          hi = std::max(hi, r);
+      std::array<double, 4> volume, log_volume;
+      volume.fill(NAN), log_volume.fill(NAN);
+      std::size_t replace = 0;
+      for (std::size_t p = 0; p < particles_.size(); ++p) {
+        const double v = particles_.nominal_volume[p];
+        std::size_t k = 0;
+        while (k < volume.size() && !(volume[k] == v)) ++k;
+        if (k == volume.size()) {
+          k = replace;
+          replace = (replace + 1) % volume.size();
+          volume[k] = v, log_volume[k] = std::log(v);
         }
+        const double r = particles_.log_volume[p] - log_volume[k];
+        lo = std::min(lo, r);
+        hi = std::max(hi, r);
       }
       report.min_volume_ratio = std::exp(lo);
       report.max_volume_ratio = std::exp(hi);
