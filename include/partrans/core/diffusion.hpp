@@ -17,8 +17,9 @@
 //                  dGamma_p/dt = (D / eps^2) sum_q (V_p Gamma_q - V_q Gamma_p) eta_eps(x_p - x_q),
 //                one explicit Euler step of length dt, eta the PseKernel below.
 //
-// Thread safety: the drivers run one OpenMP loop over the particles, each iteration writing
-// only its own particle (PSE gathers into scratch space, no atomics).
+// Thread safety: the drivers run one OpenMP loop over the particles (the random walk over
+// blocks of them in vector lanes), each iteration writing only its own particles (PSE
+// gathers into scratch space, no atomics).
 #include <array>
 #include <cmath>
 #include <cstdint>
