@@ -20,6 +20,7 @@
 // Thread safety: the drivers run one OpenMP loop over the particles (the random walk over
 // blocks of them in vector lanes), each iteration writing only its own particles (PSE
 // gathers into scratch space, no atomics).
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdint>
