@@ -69,7 +69,8 @@ int main(int argc, char** argv) {
   inspect->add_option("--format", inspect_options.read.format, "Format when the extension is ambiguous (default auto)");
   inspect->add_option("--array", inspect_options.read.array, "VTK point array or OpenFOAM field (default U)");
   inspect->add_option("--resample-shape", inspect_options.read.resample_shape,
-                      "Nodes per axis for resampling unstructured meshes (default: from the mesh)");
+                      "Nodes per axis for resampling unstructured meshes, NX,NY[,NZ] (default: from the mesh)")
+      ->delimiter(',');
   inspect->add_option("--dimension", inspect_options.read.dimension, "2 or 3 (default: detected)");
 
   try {

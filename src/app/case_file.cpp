@@ -308,11 +308,13 @@ CaseConfig read_case_file(const std::string& path, const std::vector<std::string
   }
   if (const toml::table* ambient = top.subtable("ambient")) {
     const TableReader t(*ambient, path, "ambient", {"faces", "concentration", "spacing"});
+    const std::vector<std::string> faces(kFaces.begin(), kFaces.begin() + 2 * c.dimension);
+    if (!t.has("faces")) throw t.error("faces", fmt::format("missing: expected the faces to fill, some of: {}", detail::join(faces)));
     c.ambient_faces = t.strings("faces");
+    if (c.ambient_faces.empty()) throw t.error("faces", fmt::format("expected at least one of: {}", detail::join(faces)));
     for (const auto& face : c.ambient_faces)
       if (std::find(kFaces.begin(), kFaces.begin() + 2 * c.dimension, face) == kFaces.begin() + 2 * c.dimension)
-        throw t.error("faces", fmt::format("'{}' is not a face; expected some of: {}", face,
-                                           detail::join(std::vector<std::string>(kFaces.begin(), kFaces.begin() + 2 * c.dimension))));
+        throw t.error("faces", fmt::format("'{}' is not a face; expected some of: {}", face, detail::join(faces)));
     c.ambient_concentration = t.number("concentration", 0.0);
     c.ambient_spacing = t.positive("spacing", c.seed.spacing > 0 ? std::optional<double>(c.seed.spacing) : std::nullopt);
   }

@@ -143,6 +143,13 @@ TEST(CaseFile, RemeshNeedsAStepCount) {
   EXPECT_DOUBLE_EQ(c.remesh.spacing, 0.025);  // the seed spacing
 }
 
+TEST(CaseFile, AmbientFillNeedsItsFaces) {
+  EXPECT_THAT(error_of(small_swirl_case() + "\n[ambient]\nconcentration = 0.5\n"),
+              HasSubstr("ambient.faces: missing: expected the faces to fill, some of: xmin, xmax, ymin, ymax"));
+  EXPECT_THAT(error_of(small_swirl_case() + "\n[ambient]\nfaces = []\n"), HasSubstr("ambient.faces: expected at least one of"));
+  EXPECT_THAT(error_of(small_swirl_case() + "\n[ambient]\nfaces = [\"zmin\"]\n"), HasSubstr("'zmin' is not a face"));
+}
+
 TEST(CaseFile, FilePatternsExpandToASortedSeries) {
   TempDir dir;
   for (const char* name : {"piv_0002.vec", "piv_0001.vec", "piv_0010.vec", "other.vec"}) dir.file(name, "x");

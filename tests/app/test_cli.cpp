@@ -1,9 +1,11 @@
 // The command line as a user runs it: exit statuses, messages, and no output on bad input.
 #include <algorithm>
 #include <array>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <map>
 #include <sstream>
 #include <string>
@@ -101,6 +103,7 @@ TEST(Cli, VerifyQuickWritesTheTableAndShowsTheOrdering) {
   EXPECT_EQ(header, "case,perturbation,amplitude,div_rel_rms,method,resolution,time,l1,l2,linf,mass_error,peak_ratio,seconds");
   // Relative L2 at T/2 on the swirl with the gradient error, finest quick resolution.
   std::map<std::string, double> l2;
+  std::map<std::string, std::map<std::size_t, double>> exact_field;  // "case method" -> resolution -> L2
   std::string line;
   std::size_t rows = 0;
   while (std::getline(csv, line)) {
@@ -110,6 +113,20 @@ TEST(Cli, VerifyQuickWritesTheTableAndShowsTheOrdering) {
     for (std::string cell; std::getline(ss, cell, ',');) f.push_back(cell);
     ASSERT_EQ(f.size(), 13u) << line;
     if (f[0] == "swirl" && f[1] == "gradient" && f[5] == "128" && f[6] == "0.75") l2[f[4]] = std::stod(f[8]);
+    if (f[1] == "none" && ((f[0] == "rotation" && f[6] == "1") || (f[0] == "swirl" && f[6] == "1.5")))
+      exact_field[f[0] + " " + f[4]][std::stoul(f[5])] = std::stod(f[8]);
+  }
+  // End to end (trajectories, weights and reconstruction together), without perturbation, the
+  // L2 error at the end falls at second order between the two finest resolutions. Measured:
+  // rotation (40, 80, 160 per axis) rsf 1.98, remesh 2.00, plain 1.91; swirl at T (32, 64,
+  // 128) rsf 1.95, plain 1.92, remesh 2.07.
+  for (const std::string run : {"rotation rsf", "rotation remesh", "rotation plain", "swirl rsf", "swirl plain",
+                                "swirl remesh"}) {
+    const auto& e = exact_field[run];
+    ASSERT_EQ(e.size(), 3u) << run;
+    const double order = std::log2(std::next(e.begin())->second / e.rbegin()->second);
+    EXPECT_GT(order, 1.8) << run;
+    EXPECT_LT(order, 2.3) << run;
   }
   EXPECT_GT(rows, 100u);
   ASSERT_EQ(l2.size(), 6u);  // plain, rsf, relax, rsf+relax, remesh, remesh+relax
@@ -119,6 +136,26 @@ TEST(Cli, VerifyQuickWritesTheTableAndShowsTheOrdering) {
   EXPECT_LT(l2["remesh+relax"], 0.75 * l2["remesh"]);
   EXPECT_TRUE(fs::exists(out / "summary.md"));
   EXPECT_TRUE(fs::exists(out / "map_swirl_relax.vti"));
+}
+
+// An unstructured mesh is resampled onto the shape given as NX,NY,NZ (as docs/inspect.md
+// writes it) or as separate values.
+TEST(Cli, InspectTakesTheResampleShapeInEitherForm) {
+  TempDir dir;
+  // One hexahedron over the unit cube, u = (x, y, -2 z) at its corners.
+  std::string mesh = "# vtk DataFile Version 3.0\nhex\nASCII\nDATASET UNSTRUCTURED_GRID\nPOINTS 8 double\n";
+  const int corners[8][3] = {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}, {0, 0, 1}, {1, 0, 1}, {1, 1, 1}, {0, 1, 1}};
+  for (const auto& c : corners) mesh += std::to_string(c[0]) + " " + std::to_string(c[1]) + " " + std::to_string(c[2]) + "\n";
+  mesh += "CELLS 1 9\n8 0 1 2 3 4 5 6 7\nCELL_TYPES 1\n12\nPOINT_DATA 8\nVECTORS U double\n";
+  for (const auto& c : corners)
+    mesh += std::to_string(c[0]) + " " + std::to_string(c[1]) + " " + std::to_string(-2 * c[2]) + "\n";
+  const auto path = dir.file("hex.vtk", mesh);
+  for (const std::string shape : {"4,3,5", "4 3 5"}) {
+    const auto r = partrans_cli("inspect --json --resample-shape " + shape + " " + path);
+    ASSERT_EQ(r.status, 0) << shape << ": " << r.output;
+    EXPECT_THAT(r.output, HasSubstr("UNSTRUCTURED_GRID resampled")) << shape;
+    EXPECT_THAT(r.output, HasSubstr("\"nodes\": 60,")) << shape << ": " << r.output;  // 4 x 3 x 5
+  }
 }
 
 TEST(Cli, InspectPrintsTheReportAndFailsCleanlyOnBadFiles) {

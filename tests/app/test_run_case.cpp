@@ -1,6 +1,8 @@
 // Whole cases through run_case: outputs, the mass ledger, and bad input caught before any
 // output is created.
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <limits>
 
@@ -173,6 +175,19 @@ TEST(RunCase, SampledFieldFollowsTheAnalyticOne) {
   EXPECT_LE(std::abs(analytic.relax), 1e-9 * analytic.initial);
   EXPECT_GT(std::abs(sampled.relax), std::abs(analytic.relax));
   EXPECT_LE(std::abs(sampled.relax), 1e-3 * sampled.initial);
+  // And the tracer follows: the final fields agree to the interpolation's error.
+  const auto field = [&](const char* out) {
+    return io::read_vtk_grid<2>((dir.path() / out / fmt::format("field_{:06d}.vti", analytic.steps)).string(),
+                                "concentration", 1)
+        .values;
+  };
+  const auto ca = field("a"), cb = field("b");
+  ASSERT_EQ(ca.size(), cb.size());
+  double diff = 0, peak = 0;
+  for (std::size_t i = 0; i < ca.size(); ++i) diff = std::max(diff, std::abs(ca[i] - cb[i])), peak = std::max(peak, ca[i]);
+  std::printf("[   info   ] sampled against analytic: largest difference %.2e of the peak %.3f\n", diff, peak);
+  EXPECT_GT(peak, 0.5);
+  EXPECT_LT(diff, 1e-4 * peak);
 }
 
 TEST(RunCase, RemeshingKeepsTheLedgerClosed) {
@@ -336,9 +351,10 @@ TEST(RunCase, SteadyReferenceNeedsAPatch) {
 
 TEST(RunCase, Float32StorageAndSortingKeepTheAnswer) {
   // The 3D channel on a sampled grid: float32 node values (rounded once) and particles sorted
-  // by cell every 3 steps give the same tracer as the double, unsorted run, to round-off.
+  // by cell every 3 steps give the same tracer as the double, unsorted run, to round-off. The
+  // speed, 0.9, is not a float32 value (0.9f is 2.4e-8 below it), so the float32 run does round.
   const std::string base = replace(replace(channel_case(3), "velocity = [1.0, 0, 0]",
-                                           "velocity = [1.0, 0, 0]\nsample_shape = [21, 11, 11]"),
+                                           "velocity = [0.9, 0, 0]\nsample_shape = [21, 11, 11]"),
                                    "end = 3.0", "end = 1.0");
   auto field_of = [&](const std::string& text) {
     TempDir dir;
@@ -355,10 +371,13 @@ TEST(RunCase, Float32StorageAndSortingKeepTheAnswer) {
   EXPECT_EQ(sorted.particles, s64.particles);
   EXPECT_NEAR(sorted.injected, s64.injected, 1e-12 * s64.injected);
   ASSERT_EQ(c32.size(), c64.size());
+  double rounded = 0;
   for (std::size_t i = 0; i < c64.size(); ++i) {
     EXPECT_NEAR(c32[i], c64[i], 1e-5) << i;
     EXPECT_NEAR(c_sorted[i], c64[i], 1e-12) << i;
+    rounded = std::max(rounded, std::abs(c32[i] - c64[i]));
   }
+  EXPECT_GT(rounded, 0.0);  // the float32 values were used
 }
 
 TEST(RunCase, Float32NeedsAGriddedField) {

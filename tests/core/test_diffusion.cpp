@@ -397,6 +397,43 @@ TEST(Pse, ConservesTheTotalOnAnIrregularCloud) {
   EXPECT_GT(moved, 1e-3);  // the exchange did something
 }
 
+// A uniform concentration is a steady state of the exchange whatever the volumes: with
+// Gamma_p = c V_p, V_p Gamma_q - V_q Gamma_p = 0. The volumes here are the current ones,
+// exp(ln V_p), spread by a factor e^{+-0.5} away from the nominal ones (a flow that compressed
+// some particles and expanded others); an exchange with the nominal volumes, or with V_p and
+// V_q swapped, would move weight between them.
+TEST(Pse, UniformConcentrationStaysUniformWithCurrentVolumes) {
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> u(0, 1), shift(-0.5, 0.5);
+  ParticleStore<2> ps;
+  const double h = 0.02, c = 1.7;
+  for (int i = 0; i < 4000; ++i) ps.add({u(rng), u(rng)}, h * h, c);
+  for (std::size_t p = 0; p < ps.size(); ++p) {
+    ps.log_volume[p] += shift(rng);
+    ps.weight[p] = c * std::exp(ps.log_volume[p]);
+  }
+  const ParticleStore<2> before = ps;
+  const double D = 1e-3, eps = 1.5 * h;
+  pse_exchange<2>(ps, unit_box<2>(), {true, false}, D, eps, 0.05 * eps * eps / D);
+  for (std::size_t p = 0; p < ps.size(); ++p) {
+    ASSERT_NEAR(ps.concentration[p], c, 1e-13) << "particle " << p;
+    ASSERT_NEAR(ps.weight[p], before.weight[p], 1e-13 * before.weight[p]) << "particle " << p;
+  }
+  // The same cloud with a bump in c does exchange (the test can see an exchange).
+  ParticleStore<2> varied = before;
+  for (std::size_t p = 0; p < varied.size(); ++p) {
+    const double dx = varied.position[0][p] - 0.5, dy = varied.position[1][p] - 0.5;
+    varied.concentration[p] = c * (1 + std::exp(-(dx * dx + dy * dy) / 0.02));
+    varied.weight[p] = varied.concentration[p] * std::exp(varied.log_volume[p]);
+  }
+  const ParticleStore<2> varied_before = varied;
+  pse_exchange<2>(varied, unit_box<2>(), {false, false}, D, eps, 0.05 * eps * eps / D);
+  double moved = 0;
+  for (std::size_t p = 0; p < varied.size(); ++p)
+    moved = std::max(moved, std::abs(varied.concentration[p] - varied_before.concentration[p]));
+  EXPECT_GT(moved, 1e-3);
+}
+
 // One workspace reused over stores that shrink and grow: every exchange gives the bits of one
 // with scratch space of its own (the cell list is rebuilt over each store).
 TEST(Pse, ReusedWorkspaceGivesTheSameBits) {

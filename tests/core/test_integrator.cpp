@@ -137,7 +137,9 @@ TEST(IntegratorOrder, VolumesConvergeAtTheSchemeOrder) {
   }
 }
 
-// docs/method.md §6, case 4: u = alpha (x - c) gives V_p(t) = v_p exp(3 alpha t).
+// docs/method.md §6, case 4: u = alpha (x - c) gives V_p(t) = v_p exp(3 alpha t). The divergence is
+// constant, so any scheme integrates ln V exactly here (the order of ln V is measured on the
+// Riccati field above); the positions are checked to RK4's accuracy.
 TEST(Integrator, VolumesOnLinearExpansionMatchExponential) {
   const double alpha = 0.4;
   const Vec<3> c{0.5, 0.5, 0.5};

@@ -3,6 +3,7 @@
 // flux through the walls, and the noise is reproducible, of the stated size, and smoothed.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 
@@ -60,9 +61,27 @@ TEST(GradientPerturbation, NoFluxThroughTheWallsAndPeakSpeedIsTheAmplitude) {
       f.sample(0, {x, y, 0.37}, u, g);
       peak = std::max(peak, norm(u));
     }
-  // |grad phi| peaks at about 1 (exactly 1 along an axis of a cube); here within 30 %.
+  // On this 2 x 1 x 1 box |grad phi| is about 1 (the geometric mean of the extents sets its
+  // scale): within 30 % in this plane.
   EXPECT_GT(peak, 0.25 * 0.7);
   EXPECT_LT(peak, 0.25 * 1.3);
+  // On a cube, mode 1, |grad phi|^2 = sum_a sin^2 prod_{b != a} cos^2 <= 1, with 1 at the
+  // middle of an edge: there the speed is the amplitude, and nowhere more.
+  const Box<3> cube{{0, 0, 0}, {1, 1, 1}};
+  const UniformFlow<3> at_rest(cube, {0, 0, 0});
+  const GradientPerturbation<3> g(at_rest, 0.25, 1);
+  Vec<3> u;
+  std::array<double, 9> jac;
+  g.sample(0, {0.5, 0.0, 1.0}, u, jac);
+  EXPECT_NEAR(norm(u), 0.25, 1e-15);
+  double cube_peak = 0;
+  for (int i = 0; i <= 20; ++i)
+    for (int j = 0; j <= 20; ++j)
+      for (int k = 0; k <= 20; ++k) {
+        g.sample(0, {0.05 * i, 0.05 * j, 0.05 * k}, u, jac);
+        cube_peak = std::max(cube_peak, norm(u));
+      }
+  EXPECT_NEAR(cube_peak, 0.25, 1e-15);
 }
 
 TEST(Noise, ReproducibleOfTheStatedSizeAndSmoothedByTheWindow) {

@@ -7,6 +7,7 @@
 #include <omp.h>
 
 #include <cmath>
+#include <cstdio>
 #include <random>
 
 #include "partrans/core/mass_ledger.hpp"
@@ -353,12 +354,21 @@ TEST(Reconstruction, RsfIsSecondOrderPlainStopsAtTheLatticeSumFloor) {
           for (double d : rec.density) floor = std::max(floor, std::abs(d - 1));  // the lattice sum
       }
     }
+    std::printf("[   info   ] kernel %d: plain %.3e %.3e %.3e, rsf %.3e %.3e %.3e, floor %.3e\n", int(kernel),
+                e_plain[0], e_plain[1], e_plain[2], e_rsf[0], e_rsf[1], e_rsf[2], floor);
     EXPECT_GT(std::log2(e_rsf[0] / e_rsf[1]), 1.8) << int(kernel);
     EXPECT_GT(std::log2(e_rsf[1] / e_rsf[2]), 1.8) << int(kernel);
     EXPECT_GT(std::log2(e_plain[0] / e_plain[1]), 1.5) << int(kernel);
     // At the finest spacing plain's error is the smoothing error plus at most the floor.
     EXPECT_LT(e_plain[2], e_rsf[2] + floor * 1.0 + 1e-12) << int(kernel);
     EXPECT_GT(e_plain[2], e_rsf[2]) << int(kernel);
+    // Where the floor is a sizeable part of the error (M4, Wendland C2: about half of rsf's
+    // error at the finest spacing; the Gaussian's lattice sum is exact to 1e-4), plain's
+    // error stays above rsf's by a part of the floor and its order drops below rsf's.
+    if (floor > 0.1 * e_rsf[2]) {
+      EXPECT_GT(e_plain[2] - e_rsf[2], 0.3 * floor) << int(kernel);
+      EXPECT_LT(std::log2(e_plain[1] / e_plain[2]), std::log2(e_rsf[1] / e_rsf[2]) - 0.3) << int(kernel);
+    }
   }
 }
 

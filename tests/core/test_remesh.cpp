@@ -421,6 +421,7 @@ TEST(Remesh, SolidBodyRotationReturnsTheGaussianHill) {
   }
   const double grid_error = std::sqrt(num / den);
   EXPECT_LT(node_error, 0.009);
+  EXPECT_GT(node_error, 0.004);  // the remeshes' diffusion is there (unremeshed c_p only carry the RK4 error)
   EXPECT_LT(grid_error, 0.025);
   EXPECT_GT(peak, 0.99);
 }

@@ -132,6 +132,52 @@ TYPED_TEST(TransportLedger, ClosesWithRelaxationInDivergentField) {
   }
 }
 
+// Relaxation uses the volumes of the step it ends: every surviving particle's weight becomes
+// Γ + f (c V - Γ) with V from the step's own ln V (a relaxation run before the advection
+// would use the volumes of the step before), and the ledger books the sum of those changes.
+// With f = 1 and c = 1 in u = α (x - x_c), whose divergence D α is constant so that RK4's
+// ln V is exact, the mass relaxation adds over a step is the survivors' volume growth,
+// (exp(D α dt) - 1) Σ V_p: the ∫ c δ of docs/method.md §3.
+TYPED_TEST(TransportLedger, RelaxUsesTheVolumesOfTheStepItEnds) {
+  constexpr int D = TypeParam::value;
+  const Box<D> box = channel<D>();
+  Vec<D> centre{};
+  for (int a = 0; a < D; ++a) centre[a] = 0.5 * box.upper[a];
+  const double alpha = 0.6, dt = 0.01, h = D == 2 ? 0.02 : 0.05;
+  const LinearExpansion<D> f(box, centre, alpha);
+  for (const double factor : {1.0, 0.5}) {
+    ParticleStore<D> ps;
+    if (factor == 1.0)
+      seed_lattice<D>(ps, box, h, [](const Vec<D>&) { return 1.0; });
+    else
+      seed_lattice<D>(ps, box, h, [](const Vec<D>& x) { return 1 + x[0]; });
+    Transport<D> tr(f, ps, {TimeScheme::rk4, Method::relax, factor});
+    for (int n = 0; n < 20; ++n) {
+      std::map<std::uint64_t, std::array<double, 2>> before;  // id -> (weight, ln V)
+      const ParticleStore<D>& p = tr.particles();
+      for (std::size_t i = 0; i < p.size(); ++i) before[p.id[i]] = {p.weight[i], p.log_volume[i]};
+      const double relax_before = tr.ledger().relax.value();
+      tr.step(n * dt, dt);
+      CompensatedSum changes, old_volumes;
+      for (std::size_t i = 0; i < p.size(); ++i) {
+        const auto [weight, log_volume] = before.at(p.id[i]);
+        ASSERT_NEAR(p.log_volume[i] - log_volume, D * alpha * dt, 1e-12) << "step " << n;
+        const double expected = weight + factor * (p.concentration[i] * std::exp(p.log_volume[i]) - weight);
+        ASSERT_EQ(p.weight[i], expected) << "particle " << p.id[i] << ", step " << n << ", f = " << factor;
+        changes.add(p.weight[i] - weight);
+        old_volumes.add(std::exp(log_volume));
+      }
+      ASSERT_GT(p.size(), 0u);
+      const double booked = tr.ledger().relax.value() - relax_before;
+      EXPECT_NEAR(booked, changes.value(), 1e-12 * std::abs(changes.value())) << "step " << n;
+      if (factor == 1.0) {
+        EXPECT_NEAR(booked, std::expm1(D * alpha * dt) * old_volumes.value(), 1e-10 * std::abs(booked))
+            << "step " << n;
+      }
+    }
+  }
+}
+
 TEST(Transport, LongRunInflowMatchesFluxAndFillsTheChannel) {
   const Box<2> box{{0, 0}, {1, 0.5}};
   // U dt < h / 2: several steps per emitted particle.
