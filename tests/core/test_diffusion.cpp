@@ -1,10 +1,11 @@
 // Diffusion (diffusion.hpp): the PSE kernel's moments; the counter-based normals; specular
 // reflection; a Gaussian blob in a fluid at rest spreads with variance s0^2 + 2 D t per axis,
 // by random walk (within 3 standard errors) and by PSE (within 1 %, better with eps / h); the
-// PSE profile converges; the ledger closes with walls and periodic axes; 1 and 2 threads give
-// the same bits; the random walk does not depend on the order of the store; PSE with D = 0
-// changes nothing and conserves the total to round-off, and gives the same bits with a reused
-// workspace.
+// PSE profile converges at second order to the exact Gaussian; the ledger closes with walls
+// and periodic axes; 1 and 2 threads give the same bits; the random walk does not depend on
+// the order of the store; PSE with D = 0 changes nothing, conserves the total to round-off,
+// keeps a uniform concentration uniform with volumes away from the nominal ones, and gives the
+// same bits with a reused workspace.
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <omp.h>
@@ -259,6 +260,41 @@ TEST(Pse, VarianceErrorFallsWithEpsilonOverH) {
   const double e1 = pse_growth_error<2>(0.75), e2 = pse_growth_error<2>(1.0), e3 = pse_growth_error<2>(1.5);
   EXPECT_LT(std::abs(e2), 0.2 * std::abs(e1));
   EXPECT_LT(std::abs(e3), 0.5 * std::abs(e2));
+}
+
+// The profile itself, not only its variance: a Gaussian blob (s0 = 0.15) diffused by PSE
+// until its variance has grown by half, against the exact Gaussian, relative L2 over the
+// particles, for eps = 0.06 and 0.03 at eps = 2 h. The kernel's error is O(eps^2); the
+// explicit step's is O(dt), kept below it with D dt / eps^2 = 0.05 (at 0.25 the two are of
+// opposite signs and comparable, and their sum is not monotone). Measured: 8.74e-3 and
+// 2.19e-3, order 2.00; with eps = 0.08,
+// 0.04, 0.02: 1.55e-2, 3.94e-3, 1.01e-3, orders 1.98 and 1.97 (the finest takes 15 s).
+double pse_profile_error(double eps) {
+  const double s0 = 0.15, h = eps / 2, diffusivity = 1.0, t = 0.25 * s0 * s0 / diffusivity;
+  const int steps = static_cast<int>(std::ceil(diffusivity * t / (0.05 * eps * eps)));
+  const double dt = t / steps;
+  ParticleStore<2> ps = blob<2>(filled<2>(0.0), s0, h, 0.8);
+  const Box<2> box{{-1, -1}, {1, 1}};
+  PseWorkspace<2> work;
+  for (int n = 0; n < steps; ++n) pse_exchange<2>(ps, box, {false, false}, diffusivity, eps, dt, work);
+  const double s2 = s0 * s0 + 2 * diffusivity * t;
+  double num = 0, den = 0;
+  for (std::size_t p = 0; p < ps.size(); ++p) {
+    const double r2 = ps.position[0][p] * ps.position[0][p] + ps.position[1][p] * ps.position[1][p];
+    const double exact = s0 * s0 / s2 * std::exp(-r2 / (2 * s2));
+    num += (ps.concentration[p] - exact) * (ps.concentration[p] - exact);
+    den += exact * exact;
+  }
+  const double e = std::sqrt(num / den);
+  std::printf("[   info   ] PSE profile, eps %.3f (%zu particles, %d steps): relative L2 %.3e\n", eps, ps.size(), steps, e);
+  return e;
+}
+
+TEST(Pse, ProfileConvergesAtSecondOrder) {
+  const double e1 = pse_profile_error(0.06), e2 = pse_profile_error(0.03);
+  EXPECT_GT(std::log2(e1 / e2), 1.8);
+  EXPECT_LT(std::log2(e1 / e2), 2.2);
+  EXPECT_LT(e2, 3e-3);
 }
 
 // Ledger closes every step with a wall next to the blob (random walk reflects, PSE exchanges
