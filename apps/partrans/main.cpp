@@ -4,6 +4,7 @@
 #include <csignal>
 #include <cstdio>
 #include <exception>
+#include <new>
 
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
@@ -42,6 +43,14 @@ int main(int argc, char** argv) {
 
   std::string case_file, output;
   int threads = 0;
+  // 1 to 1024: more threads than that would only exhaust the process's stacks.
+  const CLI::Validator thread_count(
+      [](std::string& v) -> std::string {
+        int n = 0;
+        if (!CLI::detail::lexical_cast(v, n) || n < 1 || n > 1024) return "expected a thread count from 1 to 1024, got " + v;
+        return {};
+      },
+      "1..1024");
   CLI::App* run = app.add_subcommand("run", "Run a case file and write its outputs");
   run->add_option("case", case_file, "Case file (TOML), see docs/case-file.md")->required();
   run->add_option("-o,--output", output, "Output folder (default: the case's output.directory)");
@@ -49,7 +58,7 @@ int main(int argc, char** argv) {
   run->add_option("-s,--set", overrides,
                   "KEY=VALUE replacing a case-file setting, e.g. reconstruction.method=rsf (repeatable; VALUE is TOML, "
                   "or a string)");
-  run->add_option("-t,--threads", threads, "OpenMP threads (default: all cores)")->check(CLI::PositiveNumber);
+  run->add_option("-t,--threads", threads, "OpenMP threads (default: all cores)")->check(thread_count);
 
   bool quick = false;
   std::string verify_out = "verify";
@@ -57,7 +66,7 @@ int main(int argc, char** argv) {
   CLI::App* verify = app.add_subcommand("verify", "Run the accuracy benchmark against exact solutions");
   verify->add_flag("--quick", quick, "A subset that runs in under a minute on 2 cores");
   verify->add_option("--out", verify_out, "Output folder (default: verify)");
-  verify->add_option("-t,--threads", threads, "OpenMP threads (default: all cores)")->check(CLI::PositiveNumber);
+  verify->add_option("-t,--threads", threads, "OpenMP threads (default: all cores)")->check(thread_count);
   verify->add_flag("--no-plots", no_plots, "Do not run the plotting script");
 
   partrans::app::InspectOptions inspect_options;
@@ -100,6 +109,10 @@ int main(int argc, char** argv) {
     return report("error", e, 2);
   } catch (const partrans::IoError& e) {
     return report("error", e, 2);
+  } catch (const std::bad_alloc&) {
+    // Sizes a case asks for (particles, grids, inflow points) that the machine cannot hold.
+    fmt::print(stderr, "partrans: error: not enough memory for this case; reduce its particle count or grid sizes\n");
+    return 2;
   } catch (const std::exception& e) {
     return report("internal error", e, 1);
   }

@@ -1,5 +1,6 @@
 // Reading a case file into a CaseConfig: the schema of docs/case-file.md.
 #include <algorithm>
+#include <cmath>
 #include <filesystem>
 
 #include <fnmatch.h>
@@ -31,7 +32,8 @@ std::size_t n_axes(int d) { return static_cast<std::size_t>(d); }
 /// name only), in lexicographic order: a time series named piv_0001.vec, piv_0002.vec, ...
 std::vector<std::string> expand_pattern(const fs::path& base, const std::string& pattern) {
   const fs::path p(pattern);
-  const fs::path folder = (p.is_absolute() ? p : base / p).parent_path();
+  fs::path folder = (p.is_absolute() ? p : base / p).parent_path();
+  if (folder.empty()) folder = ".";  // a case file named without a folder, and a bare pattern
   const std::string name = p.filename().string();
   std::vector<std::string> out;
   std::error_code ec;
@@ -100,6 +102,12 @@ void read_field(const TableReader& t, CaseConfig& c, const fs::path& base) {
       throw t.error(f.pixel_size > 0 ? "pixel_size" : "frame_interval", "give both pixel_size and frame_interval");
     f.array = t.string("array", "U");
     f.invalid = t.choice("invalid", {"error", "remove", "fill"}, "error");
+    // Noise and the projection change every node, holes included, which they would treat as
+    // zero velocity: they need a field without holes.
+    if (f.invalid == "remove" && (f.noise > 0 || f.project))
+      throw t.error(f.noise > 0 ? "noise" : "project",
+                    "not with invalid = \"remove\": the field's holes have no velocity to perturb or project; "
+                    "use invalid = \"fill\"");
     return;
   }
   const bool gridded = t.has("sample_shape");
@@ -331,6 +339,11 @@ CaseConfig read_case_file(const std::string& path, const std::vector<std::string
     c.time.dt = t.positive("dt");
     c.time.sort_every = t.count("sort_every", 0);
     if (!(c.time.end > c.time.start)) throw t.error("end", fmt::format("expected end > start ({})", c.time.start));
+    // The run takes ceil((end - start) / dt) steps of (end - start) / steps, at least one.
+    const double span = c.time.end - c.time.start, steps = std::ceil(span / c.time.dt - 1e-9);
+    if (!(span < INFINITY) || !(steps <= 1e9))
+      throw t.error("dt", fmt::format("the run from {} to {} would take {:.3g} steps of {}; at most 1e9 are allowed",
+                                      c.time.start, c.time.end, steps, c.time.dt));
   }
 
   const toml::table empty;
@@ -375,8 +388,9 @@ CaseConfig read_case_file(const std::string& path, const std::vector<std::string
       for (const auto& p : *arr) {
         const toml::array* pt = p.as_array();
         if (!pt || pt->size() != n ||
-            !std::all_of(pt->begin(), pt->end(), [](const toml::node& e) { return e.is_number(); }))
-          throw t.error("probes", fmt::format("expected an array of points of {} numbers each", n));
+            !std::all_of(pt->begin(), pt->end(),
+                         [](const toml::node& e) { return e.is_number() && std::isfinite(*e.value<double>()); }))
+          throw t.error("probes", fmt::format("expected an array of points of {} finite numbers each", n));
         std::vector<double> x;
         for (const auto& e : *pt) x.push_back(*e.value<double>());
         r.probes.push_back(x);

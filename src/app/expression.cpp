@@ -2,6 +2,8 @@
 
 #include <muParser.h>
 
+#include <string_view>
+
 #include <fmt/format.h>
 
 #include "partrans/core/error.hpp"
@@ -19,6 +21,16 @@ Expression::Expression(const std::string& text, const std::string& where)
   } catch (const mu::Parser::exception_type& e) {
     throw ConfigError(fmt::format("{}: '{}' is not a valid expression of x, y, z: {}", where, text, e.GetMsg()));
   }
+  // muparser also takes assignments ("x = 1") and lists ("x, y", whose value is the last
+  // one): neither is a concentration.
+  for (std::size_t i = 0; i < text.size(); ++i)
+    if (text[i] == '=' && (i == 0 || std::string_view("<>!=").find(text[i - 1]) == std::string_view::npos) &&
+        (i + 1 == text.size() || text[i + 1] != '='))
+      throw ConfigError(fmt::format("{}: '{}' is not a valid expression of x, y, z: it assigns (write == to compare)",
+                                    where, text));
+  if (parser_->GetNumResults() != 1)
+    throw ConfigError(fmt::format("{}: '{}' is not a valid expression of x, y, z: expected one value, got {}", where,
+                                  text, parser_->GetNumResults()));
 }
 
 Expression::~Expression() = default;

@@ -3,6 +3,7 @@
 #include "partrans/app/run_case.hpp"
 
 #include <cmath>
+#include <fstream>
 #include <filesystem>
 #include <functional>
 #include <memory>
@@ -337,6 +338,12 @@ RunSummary run(const CaseConfig& c, const RunOptions& options) {
   if (c.seed.enabled) {
     const Box<D> region = c.seed.lower.empty() ? domain : make_box<D>(c.seed.lower, c.seed.upper);
     require_inside(region, domain, c.file + ": [seed] region");
+    double lattice = 1;  // particles seeded, about
+    for (int a = 0; a < D; ++a) lattice *= std::max(1.0, region.extent(a) / c.seed.spacing);
+    if (lattice > 4294967296.0)
+      throw ConfigError(fmt::format("{}: seed.spacing: {} would seed about {:.3g} particles over the region; at most "
+                                    "2^32 (4.29e9)",
+                                    c.file, c.seed.spacing, lattice));
     seed_lattice<D>(particles, region, c.seed.spacing, make_concentration<D>(c), c.seed.skip_zero);
   }
 
@@ -383,6 +390,12 @@ RunSummary run(const CaseConfig& c, const RunOptions& options) {
   if (c.remesh.every) {
     topt.remesh_every = c.remesh.every;
     topt.remesh_spacing = c.remesh.spacing;
+    double lattice = 1;  // nodes of the remeshing lattice over the domain
+    for (int a = 0; a < D; ++a) lattice *= std::max(1.0, domain.extent(a) / c.remesh.spacing);
+    if (lattice > 4294967296.0)
+      throw ConfigError(fmt::format("{}: remesh.spacing: {} gives a lattice of about {:.3g} nodes over the domain; at "
+                                    "most 2^32 (4.29e9)",
+                                    c.file, c.remesh.spacing, lattice));
   }
   if (c.diffusion.method != "none") {
     topt.diffusion = c.diffusion.method == "pse" ? DiffusionMethod::pse : DiffusionMethod::random_walk;
@@ -416,7 +429,8 @@ RunSummary run(const CaseConfig& c, const RunOptions& options) {
   for (const auto& p : rc.probes) probes.push_back(make_vec<D>(p));
 
   const double span = c.time.end - c.time.start;
-  auto steps = static_cast<std::size_t>(std::ceil(span / c.time.dt - 1e-9));
+  // At least one step: a dt longer than the run becomes the run (read_case_file bounds the count).
+  auto steps = std::max<std::size_t>(1, static_cast<std::size_t>(std::ceil(span / c.time.dt - 1e-9)));
   const double dt = span / double(steps);
   std::vector<char> write_at(steps + 1, 0);
   write_at[steps] = 1;
@@ -432,6 +446,10 @@ RunSummary run(const CaseConfig& c, const RunOptions& options) {
 
   // PSE with explicit steps: D dt / eps^2 <= 1/4 keeps the weights positive on any even
   // spread of particles (diffusion.hpp); checked here so a run does not stop half-way.
+  if (topt.diffusion != DiffusionMethod::none && !std::isfinite(2 * topt.diffusivity * dt))
+    throw ConfigError(fmt::format("{}: diffusion.diffusivity: {} gives 2 D dt = {} over a step of {}; expected a "
+                                  "finite spread",
+                                  c.file, topt.diffusivity, 2 * topt.diffusivity * dt, dt));
   if (topt.diffusion == DiffusionMethod::pse && topt.diffusivity * dt / (topt.pse_epsilon * topt.pse_epsilon) > 0.25)
     throw ConfigError(fmt::format("{}: diffusion: D dt / eps^2 = {:.3g} is above 1/4, where PSE steps become unstable; "
                                   "reduce time.dt to at most {:.3g} or raise diffusion.epsilon",
@@ -445,9 +463,20 @@ RunSummary run(const CaseConfig& c, const RunOptions& options) {
   summary.output = options.output.empty() ? c.output.directory : options.output;
   summary.dt = dt;
   std::error_code ec;
+  const bool existed = fs::exists(summary.output, ec);
   fs::create_directories(summary.output, ec);
   if (ec) throw IoError(fmt::format("{}: cannot create the output folder: {}", summary.output, ec.message()));
   const fs::path out_dir(summary.output);
+  // Found now rather than at the first output, which may come at the end of a long run.
+  {
+    const fs::path probe = out_dir / ".partrans-write-check";
+    const bool writable = static_cast<bool>(std::ofstream(probe));
+    fs::remove(probe, ec);
+    if (!writable) {
+      if (!existed) fs::remove(out_dir, ec);
+      throw IoError(fmt::format("{}: cannot write into the output folder", summary.output));
+    }
+  }
 
   std::optional<TimeAverage> average;
   if (c.average.enabled) average.emplace(out_grid.node_count(), c.average.window);
@@ -507,46 +536,57 @@ RunSummary run(const CaseConfig& c, const RunOptions& options) {
                               l.injected.value(), l.outflow.value(), l.invalid.value(), l.relax.value(), l.remesh.value(), l.in_domain,
                               l.residual(), r.min_volume_ratio, r.max_volume_ratio, progress.seconds());
   };
-  if (c.output.steady_reference) {
-    // Traced back for up to 20 crossings of the domain's diagonal at the rms speed; a node
-    // that has not left by then (a stagnant corner) gets the ambient concentration, as do
-    // nodes reached through faces without a patch.
-    double diagonal = 0;
-    for (int a = 0; a < D; ++a) diagonal += domain.extent(a) * domain.extent(a);
-    const double max_time = div_stats.rms_speed > 0 ? 20 * std::sqrt(diagonal) / div_stats.rms_speed : span;
-    const auto ref = backward_characteristics<D>(*field, patches, GridTargets<D>{out_grid}, dt, max_time,
-                                                 c.ambient_concentration);
-    io::write_grid<D>((out_dir / "reference.vti").string(), out_grid, {{"reference_concentration", &ref, 1}});
-    note("reference.vti");
-  }
-  ledger_row(0, c.time.start, StepReport{});
-  if (write_at[0]) write_outputs(0, c.time.start);
-  std::size_t since_average = 0;
-  for (std::size_t s = 1; s <= steps; ++s) {
-    const double t0 = c.time.start + double(s - 1) * dt;
-    const double t1 = s == steps ? c.time.end : c.time.start + double(s) * dt;
-    const StepReport report = transport.step(t0, dt);
-    ledger_row(s, t1, report);
-    if (average && t1 >= c.average.start - 1e-9 * dt && since_average++ % c.average.every == 0) {
-      reconstruct_into<D>(transport.particles(), GridTargets<D>{out_grid}, average_ropt, field_sample);
-      average->add(field_sample.concentration);
-      if (c.average.steady_tolerance > 0 && average->window_change() < c.average.steady_tolerance) {
-        summary.steady = true;
-        summary.steady_time = t1;
-        write_at[s] = 1;  // the last output, then stop
-        steps = s;
+  // A run that fails part-way (a particle's position turns non-finite, the disk fills) takes
+  // back the files it wrote, and the folder if it made it, so that no half-written output is
+  // left; an interrupted run keeps them (complete up to the step it stopped at).
+  try {
+    if (c.output.steady_reference) {
+      // Traced back for up to 20 crossings of the domain's diagonal at the rms speed; a node
+      // that has not left by then (a stagnant corner) gets the ambient concentration, as do
+      // nodes reached through faces without a patch.
+      double diagonal = 0;
+      for (int a = 0; a < D; ++a) diagonal += domain.extent(a) * domain.extent(a);
+      const double max_time = div_stats.rms_speed > 0 ? 20 * std::sqrt(diagonal) / div_stats.rms_speed : span;
+      const auto ref = backward_characteristics<D>(*field, patches, GridTargets<D>{out_grid}, dt, max_time,
+                                                   c.ambient_concentration);
+      io::write_grid<D>((out_dir / "reference.vti").string(), out_grid, {{"reference_concentration", &ref, 1}});
+      note("reference.vti");
+    }
+    ledger_row(0, c.time.start, StepReport{});
+    if (write_at[0]) write_outputs(0, c.time.start);
+    std::size_t since_average = 0;
+    for (std::size_t s = 1; s <= steps; ++s) {
+      const double t0 = c.time.start + double(s - 1) * dt;
+      const double t1 = s == steps ? c.time.end : c.time.start + double(s) * dt;
+      const StepReport report = transport.step(t0, dt);
+      ledger_row(s, t1, report);
+      if (average && t1 >= c.average.start - 1e-9 * dt && since_average++ % c.average.every == 0) {
+        reconstruct_into<D>(transport.particles(), GridTargets<D>{out_grid}, average_ropt, field_sample);
+        average->add(field_sample.concentration);
+        if (c.average.steady_tolerance > 0 && average->window_change() < c.average.steady_tolerance) {
+          summary.steady = true;
+          summary.steady_time = t1;
+          write_at[s] = 1;  // the last output, then stop
+          steps = s;
+        }
+      }
+      if (write_at[s]) {
+        write_outputs(s, t1);
+        io::write_text_atomically((out_dir / "ledger.csv").string(), ledger_csv);
+        note("ledger.csv");
+      }
+      progress.update(s, t1, transport.particles().size());
+      if (options.interrupted && *options.interrupted) {
+        io::write_text_atomically((out_dir / "ledger.csv").string(), ledger_csv);
+        throw Interrupted{s, t1};
       }
     }
-    if (write_at[s]) {
-      write_outputs(s, t1);
-      io::write_text_atomically((out_dir / "ledger.csv").string(), ledger_csv);
-      note("ledger.csv");
-    }
-    progress.update(s, t1, transport.particles().size());
-    if (options.interrupted && *options.interrupted) {
-      io::write_text_atomically((out_dir / "ledger.csv").string(), ledger_csv);
-      throw Interrupted{s, t1};
-    }
+  } catch (const Interrupted&) {
+    throw;
+  } catch (...) {
+    for (const auto& file : summary.files) fs::remove(out_dir / file, ec);
+    if (!existed) fs::remove(out_dir, ec);  // only if empty: nothing else is touched
+    throw;
   }
 
   const MassLedger& l = transport.ledger();

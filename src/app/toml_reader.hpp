@@ -2,6 +2,7 @@
 // Checked access to one TOML table of a case file: every key must be one of the table's
 // valid keys, every value of the expected type; errors name the file, line and key.
 #include <algorithm>
+#include <cmath>
 #include <optional>
 #include <string>
 #include <vector>
@@ -72,10 +73,14 @@ public:
 
   const toml::node& node(const char* key) const { return *table_.get(key); }
 
+  /// A finite number (TOML's nan and inf are refused: no key of a case takes them).
   double number(const char* key, std::optional<double> fallback = std::nullopt) const {
     const toml::node* n = table_.get(key);
     if (!n) return fallback ? *fallback : missing<double>(key, "a number");
-    if (auto v = n->value<double>(); v && (n->is_floating_point() || n->is_integer())) return *v;
+    if (auto v = n->value<double>(); v && (n->is_floating_point() || n->is_integer())) {
+      if (!std::isfinite(*v)) throw wrong_type(*n, key, "a finite number");
+      return *v;
+    }
     throw wrong_type(*n, key, "a number");
   }
   double positive(const char* key, std::optional<double> fallback = std::nullopt) const {
@@ -109,7 +114,7 @@ public:
       throw ConfigError(fmt::format("{}{}: '{}' is not one of: {}", where(key), key_label(key), v, join(choices)));
     return v;
   }
-  /// An array of numbers; `size` 0 accepts any length.
+  /// An array of finite numbers; `size` 0 accepts any length.
   std::vector<double> numbers(const char* key, std::size_t size, std::vector<double> fallback = {}) const {
     const toml::node* n = table_.get(key);
     if (!n) return fallback;
@@ -119,6 +124,9 @@ public:
     std::vector<double> out;
     for (const auto& e : *arr) {
       if (!e.is_number()) throw wrong_type(*n, key, expected);
+      if (!std::isfinite(*e.value<double>()))
+        throw ConfigError(fmt::format("{}{}: expected finite numbers, got {} as element {}", at(*n), key_label(key),
+                                      *e.value<double>(), out.size() + 1));
       out.push_back(*e.value<double>());
     }
     return out;
@@ -130,10 +138,15 @@ public:
     const toml::array* arr = n->as_array();
     if (!arr || arr->size() != size) throw wrong_type(*n, key, expected);
     std::vector<std::size_t> out;
+    double nodes = 1;
     for (const auto& e : *arr) {
       if (!e.is_integer() || *e.value<std::int64_t>() < 2) throw wrong_type(*n, key, expected);
       out.push_back(static_cast<std::size_t>(*e.value<std::int64_t>()));
+      nodes *= double(out.back());
     }
+    // A shape is a grid's nodes: beyond 2^32 of them its arrays would not fit in memory.
+    if (nodes > 4294967296.0)
+      throw ConfigError(fmt::format("{}{}: {:.3g} nodes in all; at most 2^32 (4.29e9)", at(*n), key_label(key), nodes));
     return out;
   }
   std::vector<std::string> strings(const char* key) const {

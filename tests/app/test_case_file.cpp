@@ -2,6 +2,8 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <filesystem>
+
 #include "case_text.hpp"
 #include "partrans/app/case_config.hpp"
 #include "partrans/core/error.hpp"
@@ -62,6 +64,20 @@ TEST(CaseFile, WrongTypeSaysWhatWasExpected) {
   const auto msg = error_of(replace(small_swirl_case(), "dt = 0.01", "dt = \"small\""));
   EXPECT_THAT(msg, HasSubstr("time.dt: expected a number, got the string \"small\""));
   EXPECT_THAT(msg, HasSubstr("case.toml:19:"));
+}
+
+// TOML's nan and inf are numbers to the parser but no key of a case takes them; nor does a run
+// of more than 10^9 steps (whose step list would not fit in memory), in one or as a
+// quotient.
+TEST(CaseFile, NonFiniteNumbersAndEndlessRunsAreRefused) {
+  EXPECT_THAT(error_of(replace(small_swirl_case(), "dt = 0.01", "dt = nan")),
+              HasSubstr("time.dt: expected a finite number, got the number nan"));
+  EXPECT_THAT(error_of(replace(small_swirl_case(), "end = 0.1", "end = inf")),
+              HasSubstr("time.end: expected a finite number, got the number inf"));
+  EXPECT_THAT(error_of(replace(small_swirl_case(), "center = [0.5, 0.75]", "center = [0.5, -inf]")),
+              HasSubstr("seed.concentration.center: expected finite numbers, got -inf as element 2"));
+  EXPECT_THAT(error_of(replace(small_swirl_case(), "end = 0.1", "end = 1e300")),
+              HasSubstr("time.dt: the run from 0 to 1e+300 would take 1e+302 steps of 0.01; at most 1e9 are allowed"));
 }
 
 TEST(CaseFile, WrongArrayLength) {
@@ -160,6 +176,13 @@ TEST(CaseFile, FilePatternsExpandToASortedSeries) {
   EXPECT_THAT(c.field.files[0], ::testing::EndsWith("piv_0001.vec"));
   EXPECT_THAT(c.field.files[2], ::testing::EndsWith("piv_0010.vec"));
   EXPECT_THAT(error_of(replace(base, "piv_*.vec", "nothing_*.vec")), HasSubstr("no file matches the pattern 'nothing_*.vec'"));
+  // The case file named without a folder, from the folder it is in.
+  const auto cwd = std::filesystem::current_path();
+  std::filesystem::current_path(dir.path());
+  const auto here = read_case_file("case.toml");
+  std::filesystem::current_path(cwd);
+  ASSERT_EQ(here.field.files.size(), 3u);
+  EXPECT_EQ(here.field.files[0], "piv_0001.vec");
 }
 
 TEST(CaseFile, CommandLineSettingsReplaceAndAddKeys) {

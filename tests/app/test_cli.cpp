@@ -58,6 +58,11 @@ TEST(Cli, UsageErrorsExitWith2) {
   EXPECT_EQ(partrans_cli("frobnicate").status, 2);
   EXPECT_EQ(partrans_cli("run").status, 2);
   EXPECT_EQ(partrans_cli("run case.toml --threads 0").status, 2);
+  for (const char* threads : {"0", "-1", "abc", "100000"}) {
+    const auto r = partrans_cli(std::string("run case.toml --threads ") + threads);
+    EXPECT_EQ(r.status, 2) << threads;
+    EXPECT_THAT(r.output, HasSubstr(std::string("--threads: expected a thread count from 1 to 1024, got ") + threads));
+  }
 }
 
 TEST(Cli, RunWritesOutputsAndTheLedger) {
@@ -78,6 +83,8 @@ TEST(Cli, BadInputGivesOneMessageStatus2AndNoOutput) {
        "extends outside the field's domain"},
       {replace(small_swirl_case(), "type = \"analytic\"\nflow = \"swirl\"\nperiod = 1.5", "type = \"vtk\"\nfile = \"missing.vti\""),
        "missing.vti"},
+      {replace(small_swirl_case(), "spacing = 0.025", "spacing = 1e-7"), "seed.spacing: 1e-07 would seed about"},
+      {replace(small_swirl_case(), "end = 0.1", "end = nan"), "time.end: expected a finite number"},
   };
   for (const auto& [text, expected] : cases) {
     TempDir dir;

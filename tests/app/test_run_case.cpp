@@ -162,6 +162,16 @@ TEST(RunCase, ExpressionConcentration) {
                            "center = [0.5, 0.75]\n", ""),
                    "radius = 0.15\n", ""));
   EXPECT_THAT(msg, HasSubstr("seed.concentration.expression: 'sin(q)' is not a valid expression"));
+  // An assignment and a list, which muparser would evaluate, are refused; comparisons are not.
+  const auto with = [&](const std::string& expression) {
+    return replace(replace(replace(small_swirl_case(), "profile = \"cosine_bell\"", "expression = \"" + expression + "\""),
+                           "center = [0.5, 0.75]\n", ""),
+                   "radius = 0.15\n", "");
+  };
+  TempDir bad2, bad3, good;
+  EXPECT_THAT(failure_of<ConfigError>(bad2, with("x = 1")), HasSubstr("it assigns (write == to compare)"));
+  EXPECT_THAT(failure_of<ConfigError>(bad3, with("x, y")), HasSubstr("expected one value, got 2"));
+  EXPECT_NEAR(run_text(good, with("x <= 0.5 && y >= 0 && x != 2 ? 2 : 0")).initial, 1.0, 1e-12);
 }
 
 TEST(RunCase, SampledFieldFollowsTheAnalyticOne) {
@@ -378,6 +388,34 @@ TEST(RunCase, Float32StorageAndSortingKeepTheAnswer) {
     rounded = std::max(rounded, std::abs(c32[i] - c64[i]));
   }
   EXPECT_GT(rounded, 0.0);  // the float32 values were used
+}
+
+// A run that fails after it has written outputs (here at its first step, after the step-0
+// fields: an inflow velocity that would emit without end) takes them back.
+TEST(RunCase, FailureMidRunLeavesNoOutput) {
+  const std::string runaway = replace(replace(channel_case(2), "velocity = [1.0, 0]", "velocity = [1e300, 0]"),
+                                      "particles = false", "every = 1");
+  TempDir dir;
+  const auto msg = failure_of<InputError>(dir, runaway);
+  EXPECT_THAT(msg, HasSubstr("inflow[0]: the normal velocity at its point"));
+  EXPECT_THAT(msg, HasSubstr("spacings of fluid into the domain in one step"));
+  // Into a folder that exists: the files go, the folder and what was there before stay.
+  TempDir kept;
+  fs::create_directories(kept.path() / "out");
+  kept.file("out/notes.txt", "mine");
+  EXPECT_THROW(run_text(kept, runaway), InputError);
+  std::vector<std::string> left;
+  for (const auto& e : fs::directory_iterator(kept.path() / "out")) left.push_back(e.path().filename().string());
+  EXPECT_THAT(left, ::testing::ElementsAre("notes.txt"));
+}
+
+// Combinations that cannot work, found before anything runs.
+TEST(RunCase, ImpossibleSettingsAreRefusedBeforeTheRun) {
+  TempDir a, b;
+  EXPECT_THAT(failure_of<ConfigError>(a, small_swirl_case() + "\n[diffusion]\nmethod = \"random_walk\"\ndiffusivity = 1.7e308\n"),
+              HasSubstr("diffusion.diffusivity: 1.7e+308 gives 2 D dt = inf"));
+  EXPECT_THAT(failure_of<ConfigError>(b, small_swirl_case() + "\n[remesh]\nevery = 1\nspacing = 1e-6\n"),
+              HasSubstr("remesh.spacing: 1e-06 gives a lattice of about 1e+12 nodes"));
 }
 
 TEST(RunCase, Float32NeedsAGriddedField) {

@@ -247,4 +247,16 @@ TEST(Inflow, RejectsBadPatchesWithMessages) {
   p.center = {0.5, 0};
   p.radius = 0.2;
   EXPECT_THAT(message(p), HasSubstr("inflow[1]: the patch holds no emission point"));
+  // A rectangle of no or negative size (which once looped over 2^64 lattice points), and a
+  // spacing wider than the patch.
+  p.axis = 0;
+  p.shape = PatchShape::rectangle;
+  p.center = {0, 0.5};
+  for (const double side : {0.0, -0.2}) {
+    p.size = {0, side};
+    EXPECT_THAT(message(p), HasSubstr("inflow[1]: the patch has no extent along y")) << side;
+  }
+  p.size = {0, 0.2};
+  p.spacing = 0.5;
+  EXPECT_THAT(message(p), HasSubstr("inflow[1]: spacing 0.5 is larger than the patch (0.2 along y)"));
 }

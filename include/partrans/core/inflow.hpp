@@ -11,6 +11,7 @@
 #include <vector>
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 
 #include "partrans/core/error.hpp"
 #include "partrans/core/mass_ledger.hpp"
@@ -100,6 +101,12 @@ public:
       // floor is min(column, 0), not 0: right after an emission the column is legitimately
       // negative (down to -h/2), and clamping that to 0 would create mass.
       pt.column = std::max(std::min(pt.column, 0.0), pt.column + advance_[j]);
+      // A velocity that fills a column by more than a million spacings in one step (or is not
+      // finite) would emit without end: stop with the patch named instead.
+      PARTRANS_REQUIRE(pt.column < 1e6 * pt.spacing, InputError,
+                       fmt::format("inflow[{}]: the normal velocity at its point {} carries {:.3g} spacings of fluid "
+                                   "into the domain in one step of {}; expected a step that moves it by a few at most",
+                                   pt.patch, fmt::format("({})", fmt::join(pt.x, ", ")), pt.column / pt.spacing, dt));
       while (pt.column >= (double(pt.emitted) + 0.5) * pt.spacing) {
         const double depth = pt.column - (double(pt.emitted) + 0.5) * pt.spacing;
         Vec<D> x = pt.x;
@@ -160,9 +167,17 @@ private:
         n[a] = 1;
         continue;
       }
+      PARTRANS_REQUIRE(box.extent(a) > 0, ConfigError,
+                       fmt::format("inflow[{}]: the patch has no extent along {} (a rectangle's size must be positive)",
+                                   index, axis_name(a)));
       PARTRANS_REQUIRE(box.lower[a] >= domain.lower[a] - 1e-12 && box.upper[a] <= domain.upper[a] + 1e-12,
                        ConfigError,
                        fmt::format("inflow[{}]: patch extends beyond the domain face along {}", index, axis_name(a)));
+      // A spacing wider than the patch would put one point on it whose columns take longer
+      // than the patch's own crossing to fill: almost certainly not what was meant.
+      PARTRANS_REQUIRE(patch.spacing <= box.extent(a) * (1 + 1e-12), ConfigError,
+                       fmt::format("inflow[{}]: spacing {} is larger than the patch ({:.6g} along {})", index,
+                                   patch.spacing, box.extent(a), axis_name(a)));
       n[a] = std::max<std::size_t>(1, static_cast<std::size_t>(std::llround(box.extent(a) / patch.spacing)));
       h[a] = box.extent(a) / double(n[a]);
       total *= n[a];
