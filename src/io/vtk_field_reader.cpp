@@ -310,11 +310,10 @@ VectorFieldData<D> from_structured(const std::string& path, const std::string& a
     out = on_own_grid<D>(std::move(*grid), values);
     out.format = format;
   } else {
-    PARTRANS_REQUIRE(target, IoError,
-                     fmt::format("{}: the grid is curvilinear (its points do not form a rectilinear grid with "
-                                 "increasing coordinates); resampling it needs [field] resample_shape",
-                                 path));
-    out = detail::resample_point_array<D>(data, values, *target, path);
+    // Curvilinear (its points do not form a rectilinear grid with increasing coordinates):
+    // resampled as a mesh is, onto `target` or the default grid over its bounds.
+    const ResampleGrid<D> onto = target ? *target : detail::default_resample_grid<D>(data, path);
+    out = detail::resample_point_array<D>(data, values, onto, path);
     out.format = format + " resampled";
   }
   out.source = source_text(path, array);

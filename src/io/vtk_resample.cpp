@@ -11,6 +11,7 @@
 
 #include <fmt/format.h>
 #include <vtkCell.h>
+#include <vtkCellArray.h>
 #include <vtkDataArray.h>
 #include <vtkDataSet.h>
 #include <vtkExecutive.h>
@@ -22,6 +23,7 @@
 #include <vtkProbeFilter.h>
 #include <vtkSmartPointer.h>
 #include <vtkStaticCellLocator.h>
+#include <vtkUnstructuredGrid.h>
 
 #include "detail/vtk_messages.hpp"
 #include "partrans/core/error.hpp"
@@ -148,6 +150,18 @@ VectorFieldData<D> resample_point_array(vtkDataSet* mesh, vtkDataArray* values, 
     PARTRANS_REQUIRE(target.shape[a] <= std::size_t(std::numeric_limits<int>::max()), ConfigError,
                      fmt::format("read_vtk_field: {}: resampling grid: {} nodes along {} is too many", where,
                                  target.shape[a], "xyz"[a]));
+  }
+  // A cell naming a point the mesh does not have would be read out of bounds by the probe.
+  if (auto* ugrid = vtkUnstructuredGrid::SafeDownCast(mesh); ugrid && ugrid->GetCells()) {
+    vtkDataArray* ids = ugrid->GetCells()->GetConnectivityArray();
+    if (ids && ids->GetNumberOfTuples() > 0) {
+      double range[2];
+      ids->GetRange(range, 0);
+      const auto points = double(mesh->GetNumberOfPoints());
+      PARTRANS_REQUIRE(range[0] >= 0 && range[1] < points, IoError,
+                       fmt::format("{}: the cells name points {} to {}, but the mesh has points 0 to {}", where,
+                                   range[0], range[1], points - 1));
+    }
   }
   const double z = probe_plane_z<D>(mesh, where);
   const int have = values->GetNumberOfComponents();

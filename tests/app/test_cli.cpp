@@ -157,6 +157,24 @@ TEST(Cli, InspectTakesTheResampleShapeInEitherForm) {
   for (const auto& c : corners)
     mesh += std::to_string(c[0]) + " " + std::to_string(c[1]) + " " + std::to_string(-2 * c[2]) + "\n";
   const auto path = dir.file("hex.vtk", mesh);
+  // A curvilinear structured grid (x sheared by 0.25 y), resampled the same way.
+  std::string sheared = "<?xml version=\"1.0\"?>\n<VTKFile type=\"StructuredGrid\" version=\"0.1\">\n"
+                        "<StructuredGrid WholeExtent=\"0 2 0 2 0 1\"><Piece Extent=\"0 2 0 2 0 1\">\n"
+                        "<PointData><DataArray type=\"Float64\" Name=\"U\" NumberOfComponents=\"3\" format=\"ascii\">";
+  std::ostringstream points;
+  for (int k = 0; k < 2; ++k)
+    for (int j = 0; j < 3; ++j)
+      for (int i = 0; i < 3; ++i) {
+        sheared += " 1 0 0";
+        points << " " << 0.5 * i + 0.125 * j << " " << 0.5 * j << " " << k;
+      }
+  sheared += "</DataArray></PointData>\n<Points><DataArray type=\"Float64\" NumberOfComponents=\"3\" format=\"ascii\">" +
+             points.str() + "</DataArray></Points>\n</Piece></StructuredGrid></VTKFile>\n";
+  const auto curvilinear = dir.file("sheared.vts", sheared);
+  const auto c = partrans_cli("inspect --json --resample-shape 4,3,5 " + curvilinear);
+  ASSERT_EQ(c.status, 0) << c.output;
+  EXPECT_THAT(c.output, HasSubstr("StructuredGrid resampled"));
+  EXPECT_THAT(c.output, HasSubstr("\"nodes\": 60,"));
   for (const std::string shape : {"4,3,5", "4 3 5"}) {
     const auto r = partrans_cli("inspect --json --resample-shape " + shape + " " + path);
     ASSERT_EQ(r.status, 0) << shape << ": " << r.output;

@@ -524,9 +524,18 @@ TEST(ReadVtkField, CurvilinearStructuredGridIsResampledOntoTheTarget) {
   EXPECT_EQ(d.invalid.outside, outside);
   EXPECT_EQ(d.invalid.total(), outside);
 
-  EXPECT_THAT([&] { read_vtk_field<3>(path, "U"); },
-              ThrowsMessage<IoError>(AllOf(StartsWith(path + ": "), HasSubstr("curvilinear"),
-                                           HasSubstr("[field] resample_shape"))));
+  // Without a target, the default grid over the grid's bounds, as for a mesh.
+  const auto own = read_vtk_field<3>(path, "U");
+  EXPECT_EQ(own.format, "VTK StructuredGrid resampled");
+  const auto bounds = own.grid.bounds();
+  EXPECT_NEAR(bounds.lower[0], 0.0, 1e-12);
+  EXPECT_NEAR(bounds.upper[0], 1.4, 1e-12);
+  EXPECT_NEAR(bounds.upper[1], 1.0, 1e-12);
+  EXPECT_NEAR(bounds.upper[2], 1.0, 1e-12);
+  for (std::size_t n = 0; n < own.grid.node_count(); ++n) {
+    if (!own.valid[n]) continue;
+    for (std::size_t c = 0; c < 3; ++c) EXPECT_NEAR(own.values[3 * n + c], linear_u(node3(own.grid, n))[c], 1e-12);
+  }
 }
 
 // --- legacy files -----------------------------------------------------------------------------
@@ -640,6 +649,27 @@ TEST(ReadVtkField, FlatUnstructuredMeshIsTwoDimensional) {
     EXPECT_EQ(d.invalid.outside, outside);
     EXPECT_THAT([&] { read_vtk_field<3>(path, "U"); },
                 ThrowsMessage<IoError>(AllOf(StartsWith(path + ": "), HasSubstr("the mesh is 2D"))));
+  }
+}
+
+// A cell naming a point the mesh does not have (a corrupt or hand-edited file) is an error
+// before anything reads through it.
+TEST(ReadVtkField, CellsNamingMissingPointsAreRefused) {
+  TempFolder dir;
+  const auto target = resample_grid<3>({0, 0, 0}, {1, 1, 1}, {3, 3, 3});
+  for (const vtkIdType bad : {vtkIdType(-5), vtkIdType(99)}) {
+    auto ug = box_mesh({2, 2, 2}, {0, 0, 0}, {1, 1, 1}, false, linear_u);
+    vtkIdType npts = 0;
+    const vtkIdType* pts = nullptr;
+    ug->GetCellPoints(0, npts, pts);
+    std::vector<vtkIdType> ids(pts, pts + npts);
+    ids[3] = bad;
+    ug->GetCells()->ReplaceCellAtId(0, npts, ids.data());
+    const std::string path = write_xml<vtkXMLUnstructuredGridWriter>(ug, dir.file("bad.vtu"), vtkXMLWriter::Ascii);
+    EXPECT_THAT([&] { read_vtk_field<3>(path, "U", &target); },
+                ThrowsMessage<IoError>(AllOf(StartsWith(path + ": "), HasSubstr("the cells name points"),
+                                             HasSubstr("but the mesh has points 0 to 26"))))
+        << bad;
   }
 }
 
