@@ -79,7 +79,14 @@ int main(int argc, char** argv) {
   inspect->add_option("--array", inspect_options.read.array, "VTK point array or OpenFOAM field (default U)");
   inspect->add_option("--resample-shape", inspect_options.read.resample_shape,
                       "Nodes per axis for resampling unstructured meshes, NX,NY[,NZ] (default: from the mesh)")
-      ->delimiter(',');
+      ->delimiter(',')
+      ->check(CLI::Validator(
+          [](std::string& v) -> std::string {
+            long n = 0;
+            if (!CLI::detail::lexical_cast(v, n) || n < 2) return "expected at least 2 nodes per axis, got " + v;
+            return {};
+          },
+          "N>=2"));
   inspect->add_option("--dimension", inspect_options.read.dimension, "2 or 3 (default: detected)");
 
   try {

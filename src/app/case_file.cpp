@@ -77,6 +77,7 @@ void read_field(const TableReader& t, CaseConfig& c, const fs::path& base) {
       if (t.has(key)) throw t.error(key, "only for field.type = \"analytic\"");
     if (t.has("file") == t.has("files")) throw t.error("file", "give either 'file' or 'files' (a series of snapshots)");
     if (t.has("file")) {
+      if (t.string("file").empty()) throw t.error("file", "expected a file name, got an empty string");
       f.files = {resolve(base, t.string("file"))};
     } else {
       for (const auto& file : t.strings("files")) {
@@ -95,11 +96,10 @@ void read_field(const TableReader& t, CaseConfig& c, const fs::path& base) {
     for (const auto& name : io::velocity_formats()) formats.push_back(name);
     f.format = t.choice("format", formats, "auto");
     f.resample_shape = t.counts("resample_shape", n_axes(d));
-    f.pixel_size = t.number("pixel_size", 0.0);
-    f.frame_interval = t.number("frame_interval", 0.0);
-    if (f.pixel_size < 0 || f.frame_interval < 0) throw t.error("pixel_size", "expected positive calibration values");
+    f.pixel_size = t.has("pixel_size") ? t.positive("pixel_size") : 0.0;
+    f.frame_interval = t.has("frame_interval") ? t.positive("frame_interval") : 0.0;
     if ((f.pixel_size > 0) != (f.frame_interval > 0))
-      throw t.error(f.pixel_size > 0 ? "pixel_size" : "frame_interval", "give both pixel_size and frame_interval");
+      throw t.error(f.pixel_size > 0 ? "frame_interval" : "pixel_size", "give both pixel_size and frame_interval");
     f.array = t.string("array", "U");
     f.invalid = t.choice("invalid", {"error", "remove", "fill"}, "error");
     // Noise and the projection change every node, holes included, which they would treat as
@@ -157,7 +157,11 @@ void read_field(const TableReader& t, CaseConfig& c, const fs::path& base) {
   for (std::size_t a = 0; a < f.lower.size() && a < f.upper.size(); ++a)
     if (!(f.upper[a] > f.lower[a])) throw t.error("upper", "expected upper > lower on every axis");
   f.sample_shape = t.counts("sample_shape", n);
-  f.sample_snapshots = t.count("sample_snapshots", 0);
+  f.sample_snapshots = t.count("sample_snapshots", 0);  // 0 here: the flow's default
+  if (t.has("sample_snapshots") && f.sample_snapshots == 0)
+    throw t.error("sample_snapshots", "expected at least 1 snapshot");
+  if (t.has("sample_snapshots") && f.sample_shape.empty())
+    throw t.error("sample_snapshots", "only with sample_shape (the snapshots of a sampled flow)");
   if (f.sample_snapshots == 1 && (f.flow == "swirl" || f.flow == "deformation"))
     throw t.error("sample_snapshots", "a time-dependent flow needs at least 2 snapshots");
 }
@@ -256,10 +260,17 @@ CaseConfig read_case_file(const std::string& path, const std::vector<std::string
     c.time_unit = t.string("time_unit", "");
     if (c.length_unit.empty() != c.time_unit.empty())
       throw t.error(c.length_unit.empty() ? "time_unit" : "length_unit", "give both length_unit and time_unit, or neither");
-    try {
-      if (!c.length_unit.empty()) (void)io::length_scale(c.length_unit), (void)io::velocity_scale(c.length_unit + "/" + c.time_unit);
-    } catch (const ConfigError& e) {
-      throw t.error("length_unit", e.what());
+    if (!c.length_unit.empty()) {
+      try {
+        (void)io::length_scale(c.length_unit);
+      } catch (const ConfigError& e) {
+        throw t.error("length_unit", e.what());
+      }
+      try {
+        (void)io::velocity_scale(c.length_unit + "/" + c.time_unit);
+      } catch (const ConfigError&) {
+        throw t.error("time_unit", fmt::format("'{}' is not a time unit; expected one of s, ms, us, ns, min, h", c.time_unit));
+      }
     }
     c.name = t.string("name", fs::path(path).stem().string());
     const std::size_t d = t.count("dimension");
@@ -286,6 +297,8 @@ CaseConfig read_case_file(const std::string& path, const std::vector<std::string
     c.seed.lower = t.numbers("lower", n);
     c.seed.upper = t.numbers("upper", n);
     if (c.seed.lower.empty() != c.seed.upper.empty()) throw t.error("lower", "give both 'lower' and 'upper', or neither");
+    for (std::size_t a = 0; a < c.seed.lower.size(); ++a)
+      if (!(c.seed.upper[a] > c.seed.lower[a])) throw t.error("upper", "expected upper > lower on every axis");
     c.seed.skip_zero = t.boolean("skip_zero", false);
     const toml::table* conc = t.subtable("concentration");
     if (!conc) throw ConfigError(fmt::format("{}missing table [seed.concentration]", t.at_table()));
@@ -382,6 +395,8 @@ CaseConfig read_case_file(const std::string& path, const std::vector<std::string
     r.lower = t.numbers("lower", n);
     r.upper = t.numbers("upper", n);
     if (r.lower.empty() != r.upper.empty()) throw t.error("lower", "give both 'lower' and 'upper', or neither");
+    for (std::size_t a = 0; a < r.lower.size(); ++a)
+      if (!(r.upper[a] > r.lower[a])) throw t.error("upper", "expected upper > lower on every axis");
     if (const toml::node* probes = t.table().get("probes")) {
       const toml::array* arr = probes->as_array();
       if (!arr) throw t.error("probes", "expected an array of points");

@@ -11,6 +11,7 @@
 #include <optional>
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 #include <omp.h>
 
 #include "expression.hpp"
@@ -427,6 +428,20 @@ RunSummary run(const CaseConfig& c, const RunOptions& options) {
   const double div_rel = div_stats.relative_rms;
   std::vector<Vec<D>> probes;
   for (const auto& p : rc.probes) probes.push_back(make_vec<D>(p));
+  // Outside the field there are never particles, so the answer there would be 0 whatever
+  // the flow: a box or a probe out there is a mistake in the case.
+  for (int a = 0; a < D; ++a)
+    if (out_box.upper[a] <= domain.lower[a] || out_box.lower[a] >= domain.upper[a])
+      throw InputError(fmt::format("{}: reconstruction.lower, upper: the output box {} does not meet the field's "
+                                   "domain {} along {}",
+                                   c.file, box_text(out_box), box_text(domain), axis_name(a)));
+  for (std::size_t k = 0; k < probes.size(); ++k)
+    for (int a = 0; a < D; ++a) {
+      const double tol = 1e-12 * domain.extent(a);
+      if (probes[k][a] < domain.lower[a] - tol || probes[k][a] > domain.upper[a] + tol)
+        throw InputError(fmt::format("{}: reconstruction.probes: point {} ({}) lies outside the field's domain {}",
+                                     c.file, k + 1, fmt::join(probes[k], ", "), box_text(domain)));
+    }
 
   const double span = c.time.end - c.time.start;
   // At least one step: a dt longer than the run becomes the run (read_case_file bounds the count).

@@ -80,6 +80,28 @@ TEST(CaseFile, NonFiniteNumbersAndEndlessRunsAreRefused) {
               HasSubstr("time.dt: the run from 0 to 1e+300 would take 1e+302 steps of 0.01; at most 1e9 are allowed"));
 }
 
+// Each of these names the key at fault (each was once accepted, or blamed on another key).
+TEST(CaseFile, EachMistakeNamesItsKey) {
+  const std::string swirl = small_swirl_case();
+  EXPECT_THAT(error_of(replace(swirl, "spacing = 0.025", "spacing = 0.025\nlower = [0.5, 0.5]\nupper = [0.4, 0.9]")),
+              HasSubstr("seed.upper: expected upper > lower on every axis"));
+  EXPECT_THAT(error_of(swirl + "\n[reconstruction2]\n"), HasSubstr("unknown key 'reconstruction2'"));
+  EXPECT_THAT(error_of(replace(swirl, "method = \"rsf\"", "method = \"rsf\"\nlower = [0.2, 0.2]\nupper = [0.2, 0.8]")),
+              HasSubstr("reconstruction.upper: expected upper > lower on every axis"));
+  EXPECT_THAT(error_of(replace(swirl, "dimension = 2", "dimension = 2\nlength_unit = \"m\"\ntime_unit = \"fortnight\"")),
+              HasSubstr("case.time_unit: 'fortnight' is not a time unit"));
+  EXPECT_THAT(error_of(replace(swirl, "period = 1.5", "period = 1.5\nsample_shape = [9, 9]\nsample_snapshots = 0")),
+              HasSubstr("field.sample_snapshots: expected at least 1 snapshot"));
+  EXPECT_THAT(error_of(replace(swirl, "period = 1.5", "period = 1.5\nsample_snapshots = 3")),
+              HasSubstr("field.sample_snapshots: only with sample_shape"));
+  const std::string from_file = replace(swirl, "type = \"analytic\"\nflow = \"swirl\"\nperiod = 1.5", "type = \"file\"\nfile = \"\"");
+  EXPECT_THAT(error_of(from_file), HasSubstr("field.file: expected a file name, got an empty string"));
+  EXPECT_THAT(error_of(replace(from_file, "file = \"\"", "file = \"u.vec\"\npixel_size = 0\nframe_interval = 1")),
+              HasSubstr("field.pixel_size: expected a positive number, got 0"));
+  EXPECT_THAT(error_of(replace(from_file, "file = \"\"", "file = \"u.vec\"\npixel_size = 0.1")),
+              HasSubstr("field.frame_interval: give both pixel_size and frame_interval"));
+}
+
 TEST(CaseFile, WrongArrayLength) {
   const auto msg = error_of(replace(small_swirl_case(), "center = [0.5, 0.75]", "center = [0.5, 0.75, 0.1]"));
   EXPECT_THAT(msg, HasSubstr("seed.concentration.center: expected an array of 2 numbers"));
