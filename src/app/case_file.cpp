@@ -237,6 +237,8 @@ void apply_overrides(toml::table& root, const std::vector<std::string>& override
 
 CaseConfig read_case_file(const std::string& path, const std::vector<std::string>& overrides) {
   toml::table root;
+  std::error_code ec;
+  if (fs::is_directory(path, ec)) throw ConfigError(fmt::format("{}: is a folder; expected a case file (TOML)", path));
   try {
     root = toml::parse_file(path);
   } catch (const toml::parse_error& e) {
@@ -333,6 +335,10 @@ CaseConfig read_case_file(const std::string& path, const std::vector<std::string
     if (!t.has("faces")) throw t.error("faces", fmt::format("missing: expected the faces to fill, some of: {}", detail::join(faces)));
     c.ambient_faces = t.strings("faces");
     if (c.ambient_faces.empty()) throw t.error("faces", fmt::format("expected at least one of: {}", detail::join(faces)));
+    for (std::size_t k = 0; k < c.ambient_faces.size(); ++k)
+      if (std::find(c.ambient_faces.begin(), c.ambient_faces.begin() + std::ptrdiff_t(k), c.ambient_faces[k]) !=
+          c.ambient_faces.begin() + std::ptrdiff_t(k))
+        throw t.error("faces", fmt::format("'{}' is listed twice", c.ambient_faces[k]));
     for (const auto& face : c.ambient_faces)
       if (std::find(kFaces.begin(), kFaces.begin() + 2 * c.dimension, face) == kFaces.begin() + 2 * c.dimension)
         throw t.error("faces", fmt::format("'{}' is not a face; expected some of: {}", face, detail::join(faces)));

@@ -373,7 +373,16 @@ RunSummary run(const CaseConfig& c, const RunOptions& options) {
     try {
       inflow.emplace(patches, domain);
     } catch (const ConfigError& e) {
-      throw ConfigError(c.file + ": " + e.what());
+      // The core numbers the ambient faces' patches after the [[inflow]] ones.
+      std::string what = e.what();
+      for (std::size_t k = 0; k < c.ambient_faces.size(); ++k) {
+        const std::string core = fmt::format("inflow[{}]: ", c.inflow.size() + k);
+        if (what.rfind(core, 0) == 0) {
+          what = fmt::format("ambient.faces: {}: {}", c.ambient_faces[k], what.substr(core.size()));
+          if (what.find("no emission point") != std::string::npos) what += " (the [[inflow]] patches cover the face)";
+        }
+      }
+      throw ConfigError(c.file + ": " + what);
     }
   }
 

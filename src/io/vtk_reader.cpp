@@ -6,6 +6,7 @@
 #include <cctype>
 #include <cerrno>
 #include <cmath>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <functional>
@@ -184,8 +185,45 @@ void require_dimension(const VtkGridFile& file, const std::array<int, 3>& dims) 
   }
 }
 
+/// VTK takes an Origin or Spacing attribute it cannot parse ("nan", "abc", two numbers) as
+/// its default (0 and 1) without a word, which would silently move or scale the grid: the
+/// attributes of the ImageData element are checked in the file's text (three finite numbers).
+void check_image_attributes(const VtkGridFile& file) {
+  std::ifstream in(file.path(), std::ios::binary);
+  std::string head(1 << 16, '\0');
+  in.read(head.data(), std::streamsize(head.size()));
+  head.resize(std::size_t(in.gcount()));
+  const std::size_t tag = head.find("<ImageData");
+  if (tag == std::string::npos) return;
+  const std::string element = head.substr(tag, head.find('>', tag) - tag);
+  for (const char* name : {"Origin", "Spacing"}) {
+    const std::string key = std::string(name) + "=\"";
+    std::size_t at = 0;
+    while ((at = element.find(key, at + 1)) != std::string::npos && !std::isspace(static_cast<unsigned char>(element[at - 1]))) {
+    }
+    if (at == std::string::npos) continue;  // absent: the format's default
+    const std::size_t begin = at + key.size(), end = element.find('"', begin);
+    const std::string text = element.substr(begin, end - begin);
+    const char* p = text.c_str();
+    int numbers = 0;
+    bool ok = true;
+    for (;;) {
+      while (std::isspace(static_cast<unsigned char>(*p))) ++p;
+      if (!*p) break;
+      char* after = nullptr;
+      const double v = std::strtod(p, &after);
+      if (after == p || !std::isfinite(v)) ok = false;
+      if (after == p) break;
+      ++numbers, p = after;
+    }
+    if (!ok || numbers != 3)
+      file.invalid(fmt::format("the ImageData {} is \"{}\"; expected three finite numbers", name, text));
+  }
+}
+
 template <int D>
 Grid<D> grid_of_image(const VtkGridFile& file, vtkImageData* image) {
+  check_image_attributes(file);
   const double* direction = image->GetDirectionMatrix()->GetData();
   for (int k = 0; k < 9; ++k)
     if (direction[k] != (k % 4 == 0 ? 1.0 : 0.0))
@@ -202,6 +240,10 @@ Grid<D> grid_of_image(const VtkGridFile& file, vtkImageData* image) {
                                "xyz"[a], origin[a], spacing[a]));
     const double first = origin[a] + ext[2 * a] * spacing[a];
     const double last = origin[a] + ext[2 * a + 1] * spacing[a];
+    if (ext[2 * a + 1] > ext[2 * a] && !(last > first && std::isfinite(last) && std::isfinite(first)))
+      file.invalid(fmt::format("axis {} has origin {} and spacing {}, whose nodes round to the same or to "
+                               "non-finite coordinates",
+                               "xyz"[a], origin[a], spacing[a]));
     axes[a] = Axis::uniform(first, last, static_cast<std::size_t>(ext[2 * a + 1] - ext[2 * a] + 1));
   }
   return Grid<D>(std::move(axes));

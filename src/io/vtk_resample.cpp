@@ -139,16 +139,16 @@ VectorFieldData<D> resample_point_array(vtkDataSet* mesh, vtkDataArray* values, 
                                         const std::string& where) {
   for (int a = 0; a < D; ++a) {
     PARTRANS_REQUIRE(target.shape[a] >= 2, ConfigError,
-                     fmt::format("read_vtk_field: {}: resampling grid: expected at least 2 nodes along {}, got {}",
+                     fmt::format("{}: resampling grid: expected at least 2 nodes along {}, got {}",
                                  where, "xyz"[a], target.shape[a]));
     PARTRANS_REQUIRE(std::isfinite(target.box.lower[a]) && std::isfinite(target.box.upper[a]) &&
                          target.box.upper[a] > target.box.lower[a],
                      ConfigError,
-                     fmt::format("read_vtk_field: {}: resampling grid: expected a finite box with upper > lower "
+                     fmt::format("{}: resampling grid: expected a finite box with upper > lower "
                                  "along {}, got [{}, {}]",
                                  where, "xyz"[a], target.box.lower[a], target.box.upper[a]));
     PARTRANS_REQUIRE(target.shape[a] <= std::size_t(std::numeric_limits<int>::max()), ConfigError,
-                     fmt::format("read_vtk_field: {}: resampling grid: {} nodes along {} is too many", where,
+                     fmt::format("{}: resampling grid: {} nodes along {} is too many", where,
                                  target.shape[a], "xyz"[a]));
   }
   // A cell naming a point the mesh does not have would be read out of bounds by the probe.

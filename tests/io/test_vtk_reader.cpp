@@ -3,6 +3,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <type_traits>
 
 #include <gmock/gmock.h>
@@ -313,6 +314,33 @@ TEST(ReadVtkGridErrors, WrongComponentCountNamesArrayAndBothCounts) {
   EXPECT_THAT([&] { read_vtk_grid<2>(path, "a", 1); },
               ThrowsMessage<IoError>(AllOf(StartsWith(path + ": "), HasSubstr("'a'"), HasSubstr("has 3 components"),
                                            HasSubstr("expected 1"))));
+}
+
+// VTK would take an Origin or Spacing it cannot parse as its default (0, 1) and say nothing;
+// the reader refuses them, and a spacing whose nodes round together.
+TEST(ReadVtkGridErrors, UnreadableOriginOrSpacingIsRefused) {
+  TempFolder dir;
+  const auto grid = uniform_grid<2>();
+  const auto v = values(grid.node_count() * 2, 1);
+  const std::string good = dir.file("good.vti");
+  write_grid<2>(good, grid, {{"U", &v, 2}});
+  std::ifstream in(good);
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::size_t at = text.find("Spacing=\"");
+  ASSERT_NE(at, std::string::npos);
+  const std::size_t end = text.find('"', at + 9);
+  for (const std::string spacing : {"nan 0.1 1", "abc 0.1 1", "0.1 0.1", "inf 0.1 1"}) {
+    const std::string path = dir.file("bad.vti");
+    std::ofstream(path) << text.substr(0, at + 9) << spacing << text.substr(end);
+    EXPECT_THAT([&] { read_vtk_grid<2>(path, "U", 2); },
+                ThrowsMessage<IoError>(AllOf(StartsWith(path + ": "), HasSubstr("the ImageData Spacing is \"" + spacing + "\""),
+                                             HasSubstr("expected three finite numbers"))))
+        << spacing;
+  }
+  const std::string huge = dir.file("huge.vti");
+  std::ofstream(huge) << text.substr(0, at + 9) << "1e308 1e308 1" << text.substr(end);
+  EXPECT_THAT([&] { read_vtk_grid<2>(huge, "U", 2); },
+              ThrowsMessage<IoError>(AllOf(StartsWith(huge + ": "), HasSubstr("round to the same or to non-finite"))));
 }
 
 TEST(ReadVtkGridErrors, ThreeDimensionalFileReadAsTwoDimensional) {
