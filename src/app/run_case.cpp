@@ -345,7 +345,11 @@ RunSummary run(const CaseConfig& c, const RunOptions& options) {
       throw ConfigError(fmt::format("{}: seed.spacing: {} would seed about {:.3g} particles over the region; at most "
                                     "2^32 (4.29e9)",
                                     c.file, c.seed.spacing, lattice));
-    seed_lattice<D>(particles, region, c.seed.spacing, make_concentration<D>(c), c.seed.skip_zero);
+    try {
+      seed_lattice<D>(particles, region, c.seed.spacing, make_concentration<D>(c), c.seed.skip_zero);
+    } catch (const InputError& e) {  // a concentration that is not finite somewhere
+      throw InputError(fmt::format("{}: [seed.concentration]: {}", c.file, e.what()));
+    }
   }
 
   std::vector<InflowPatch<D>> patches;
