@@ -3,8 +3,8 @@
 #include "partrans/app/run_case.hpp"
 
 #include <cmath>
-#include <fstream>
 #include <filesystem>
+#include <fstream>
 #include <functional>
 #include <memory>
 #include <numbers>
@@ -312,6 +312,16 @@ void require_inside(const Box<D>& inner, const Box<D>& outer, const std::string&
   }
 }
 
+/// A lattice of `spacing` over `box` of at most 2^32 points (beyond, its arrays would not fit
+/// in memory, and a size_t count of them could wrap).
+template <int D>
+void require_lattice_size(const Box<D>& box, double spacing, const std::string& what, const char* points) {
+  double count = 1;
+  for (int a = 0; a < D; ++a) count *= std::max(1.0, box.extent(a) / spacing);
+  if (count > 4294967296.0)
+    throw ConfigError(fmt::format("{}: {} gives about {:.3g} {}; at most 2^32 (4.29e9)", what, spacing, count, points));
+}
+
 template <int D>
 InflowPatch<D> make_patch(const std::string& face, double spacing, double concentration) {
   InflowPatch<D> p;
@@ -339,12 +349,7 @@ RunSummary run(const CaseConfig& c, const RunOptions& options) {
   if (c.seed.enabled) {
     const Box<D> region = c.seed.lower.empty() ? domain : make_box<D>(c.seed.lower, c.seed.upper);
     require_inside(region, domain, c.file + ": [seed] region");
-    double lattice = 1;  // particles seeded, about
-    for (int a = 0; a < D; ++a) lattice *= std::max(1.0, region.extent(a) / c.seed.spacing);
-    if (lattice > 4294967296.0)
-      throw ConfigError(fmt::format("{}: seed.spacing: {} would seed about {:.3g} particles over the region; at most "
-                                    "2^32 (4.29e9)",
-                                    c.file, c.seed.spacing, lattice));
+    require_lattice_size(region, c.seed.spacing, c.file + ": seed.spacing", "particles over the region");
     try {
       seed_lattice<D>(particles, region, c.seed.spacing, make_concentration<D>(c), c.seed.skip_zero);
     } catch (const InputError& e) {  // a concentration that is not finite somewhere
@@ -404,12 +409,7 @@ RunSummary run(const CaseConfig& c, const RunOptions& options) {
   if (c.remesh.every) {
     topt.remesh_every = c.remesh.every;
     topt.remesh_spacing = c.remesh.spacing;
-    double lattice = 1;  // nodes of the remeshing lattice over the domain
-    for (int a = 0; a < D; ++a) lattice *= std::max(1.0, domain.extent(a) / c.remesh.spacing);
-    if (lattice > 4294967296.0)
-      throw ConfigError(fmt::format("{}: remesh.spacing: {} gives a lattice of about {:.3g} nodes over the domain; at "
-                                    "most 2^32 (4.29e9)",
-                                    c.file, c.remesh.spacing, lattice));
+    require_lattice_size(domain, c.remesh.spacing, c.file + ": remesh.spacing", "lattice nodes over the domain");
   }
   if (c.diffusion.method != "none") {
     topt.diffusion = c.diffusion.method == "pse" ? DiffusionMethod::pse : DiffusionMethod::random_walk;
@@ -472,12 +472,12 @@ RunSummary run(const CaseConfig& c, const RunOptions& options) {
     write_at[step] = 1;
   }
 
-  // PSE with explicit steps: D dt / eps^2 <= 1/4 keeps the weights positive on any even
-  // spread of particles (diffusion.hpp); checked here so a run does not stop half-way.
   if (topt.diffusion != DiffusionMethod::none && !std::isfinite(2 * topt.diffusivity * dt))
     throw ConfigError(fmt::format("{}: diffusion.diffusivity: {} gives 2 D dt = {} over a step of {}; expected a "
                                   "finite spread",
                                   c.file, topt.diffusivity, 2 * topt.diffusivity * dt, dt));
+  // PSE with explicit steps: D dt / eps^2 <= 1/4 keeps the weights positive on any even
+  // spread of particles (diffusion.hpp); checked here so a run does not stop half-way.
   if (topt.diffusion == DiffusionMethod::pse && topt.diffusivity * dt / (topt.pse_epsilon * topt.pse_epsilon) > 0.25)
     throw ConfigError(fmt::format("{}: diffusion: D dt / eps^2 = {:.3g} is above 1/4, where PSE steps become unstable; "
                                   "reduce time.dt to at most {:.3g} or raise diffusion.epsilon",

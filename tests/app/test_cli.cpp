@@ -83,7 +83,7 @@ TEST(Cli, BadInputGivesOneMessageStatus2AndNoOutput) {
        "extends outside the field's domain"},
       {replace(small_swirl_case(), "type = \"analytic\"\nflow = \"swirl\"\nperiod = 1.5", "type = \"vtk\"\nfile = \"missing.vti\""),
        "missing.vti"},
-      {replace(small_swirl_case(), "spacing = 0.025", "spacing = 1e-7"), "seed.spacing: 1e-07 would seed about"},
+      {replace(small_swirl_case(), "spacing = 0.025", "spacing = 1e-7"), "seed.spacing: 1e-07 gives about 1e+14 particles over the region"},
       {replace(small_swirl_case(), "end = 0.1", "end = nan"), "time.end: expected a finite number"},
   };
   for (const auto& [text, expected] : cases) {

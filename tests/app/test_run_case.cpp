@@ -415,7 +415,7 @@ TEST(RunCase, ImpossibleSettingsAreRefusedBeforeTheRun) {
   EXPECT_THAT(failure_of<ConfigError>(a, small_swirl_case() + "\n[diffusion]\nmethod = \"random_walk\"\ndiffusivity = 1.7e308\n"),
               HasSubstr("diffusion.diffusivity: 1.7e+308 gives 2 D dt = inf"));
   EXPECT_THAT(failure_of<ConfigError>(b, small_swirl_case() + "\n[remesh]\nevery = 1\nspacing = 1e-6\n"),
-              HasSubstr("remesh.spacing: 1e-06 gives a lattice of about 1e+12 nodes"));
+              HasSubstr("remesh.spacing: 1e-06 gives about 1e+12 lattice nodes over the domain"));
 }
 
 TEST(RunCase, Float32NeedsAGriddedField) {
