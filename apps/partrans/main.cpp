@@ -4,7 +4,9 @@
 #include <csignal>
 #include <cstdio>
 #include <exception>
+#include <limits>
 #include <new>
+#include <string>
 
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
@@ -29,6 +31,17 @@ int report(const char* kind, const std::exception& e, int status) {
   return status;
 }
 
+/// A check that an option's value is an integer in [lo, hi]; `expected` says so in words.
+CLI::Validator integer_in(long lo, long hi, const std::string& expected) {
+  return CLI::Validator(
+      [=](std::string& v) -> std::string {
+        long n = 0;
+        if (!CLI::detail::lexical_cast(v, n) || n < lo || n > hi) return "expected " + expected + ", got " + v;
+        return {};
+      },
+      expected);
+}
+
 }  // namespace
 
 #ifndef PARTRANS_VERSION
@@ -44,13 +57,7 @@ int main(int argc, char** argv) {
   std::string case_file, output;
   int threads = 0;
   // 1 to 1024: more threads than that would only exhaust the process's stacks.
-  const CLI::Validator thread_count(
-      [](std::string& v) -> std::string {
-        int n = 0;
-        if (!CLI::detail::lexical_cast(v, n) || n < 1 || n > 1024) return "expected a thread count from 1 to 1024, got " + v;
-        return {};
-      },
-      "1..1024");
+  const CLI::Validator thread_count = integer_in(1, 1024, "a thread count from 1 to 1024");
   CLI::App* run = app.add_subcommand("run", "Run a case file and write its outputs");
   run->add_option("case", case_file, "Case file (TOML), see docs/case-file.md")->required();
   run->add_option("-o,--output", output, "Output folder (default: the case's output.directory)");
@@ -80,13 +87,7 @@ int main(int argc, char** argv) {
   inspect->add_option("--resample-shape", inspect_options.read.resample_shape,
                       "Nodes per axis for resampling unstructured meshes, NX,NY[,NZ] (default: from the mesh)")
       ->delimiter(',')
-      ->check(CLI::Validator(
-          [](std::string& v) -> std::string {
-            long n = 0;
-            if (!CLI::detail::lexical_cast(v, n) || n < 2) return "expected at least 2 nodes per axis, got " + v;
-            return {};
-          },
-          "N>=2"));
+      ->check(integer_in(2, std::numeric_limits<long>::max(), "at least 2 nodes per axis"));
   inspect->add_option("--dimension", inspect_options.read.dimension, "2 or 3 (default: detected)");
 
   try {
