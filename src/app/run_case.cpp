@@ -372,6 +372,7 @@ RunSummary run(const CaseConfig& c, const RunOptions& options) {
   }
   for (const auto& face : c.ambient_faces) {
     auto p = make_patch<D>(face, c.ambient_spacing, c.ambient_concentration);
+    p.label = "ambient.faces: " + face;
     if (periodic[p.axis])
       throw ConfigError(fmt::format("{}: ambient.faces: {} is on the periodic axis {}", c.file, face, axis_name(p.axis)));
     patches.push_back(p);
@@ -382,16 +383,7 @@ RunSummary run(const CaseConfig& c, const RunOptions& options) {
     try {
       inflow.emplace(patches, domain);
     } catch (const ConfigError& e) {
-      // The core numbers the ambient faces' patches after the [[inflow]] ones.
-      std::string what = e.what();
-      for (std::size_t k = 0; k < c.ambient_faces.size(); ++k) {
-        const std::string core = fmt::format("inflow[{}]: ", c.inflow.size() + k);
-        if (what.rfind(core, 0) == 0) {
-          what = fmt::format("ambient.faces: {}: {}", c.ambient_faces[k], what.substr(core.size()));
-          if (what.find("no emission point") != std::string::npos) what += " (the [[inflow]] patches cover the face)";
-        }
-      }
-      throw ConfigError(c.file + ": " + what);
+      throw ConfigError(c.file + ": " + e.what());
     }
   }
 

@@ -198,9 +198,10 @@ void check_image_attributes(const VtkGridFile& file) {
   const std::string element = head.substr(tag, head.find('>', tag) - tag);
   for (const char* name : {"Origin", "Spacing"}) {
     const std::string key = std::string(name) + "=\"";
-    std::size_t at = 0;
-    while ((at = element.find(key, at + 1)) != std::string::npos && !std::isspace(static_cast<unsigned char>(element[at - 1]))) {
-    }
+    // The attribute, not a longer name ending in it: preceded by white space.
+    std::size_t at = element.find(key);
+    while (at != std::string::npos && !std::isspace(static_cast<unsigned char>(element[at - 1])))
+      at = element.find(key, at + 1);
     if (at == std::string::npos) continue;  // absent: the format's default
     const std::size_t begin = at + key.size(), end = element.find('"', begin);
     const std::string text = element.substr(begin, end - begin);

@@ -416,6 +416,11 @@ TEST(RunCase, ImpossibleSettingsAreRefusedBeforeTheRun) {
               HasSubstr("diffusion.diffusivity: 1.7e+308 gives 2 D dt = inf"));
   EXPECT_THAT(failure_of<ConfigError>(b, small_swirl_case() + "\n[remesh]\nevery = 1\nspacing = 1e-6\n"),
               HasSubstr("remesh.spacing: 1e-06 gives about 1e+12 lattice nodes over the domain"));
+  // An ambient face that the [[inflow]] patch fills entirely is named as the ambient face.
+  TempDir d;
+  EXPECT_THAT(failure_of<ConfigError>(d, replace(channel_case(2), "shape = \"disc\"", "shape = \"face\"")),
+              HasSubstr("ambient.faces: xmin: the patch holds no emission point at spacing 0.05 (the patches "
+                        "listed before it cover it)"));
 }
 
 TEST(RunCase, Float32NeedsAGriddedField) {

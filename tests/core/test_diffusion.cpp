@@ -265,8 +265,8 @@ TEST(Pse, VarianceErrorFallsWithEpsilonOverH) {
 // The profile itself, not only its variance: a Gaussian blob (s0 = 0.15) diffused by PSE
 // until its variance has grown by half, against the exact Gaussian, relative L2 over the
 // particles, for eps = 0.06 and 0.03 at eps = 2 h. The kernel's error is O(eps^2); the
-// explicit step's is O(dt), kept below it with D dt / eps^2 = 0.05 (at 0.25 the two are of
-// opposite signs and comparable, and their sum is not monotone). Measured: 8.74e-3 and
+// explicit step's is O(dt), kept below it with D dt / eps^2 = 0.05 (at 0.25 the errors for
+// eps = 0.06, 0.03, 0.015 were 1.2e-3, 4.0e-5, 9.1e-5: not monotone). Measured: 8.74e-3 and
 // 2.19e-3, order 2.00; with eps = 0.08,
 // 0.04, 0.02: 1.55e-2, 3.94e-3, 1.01e-3, orders 1.98 and 1.97 (the finest takes 15 s).
 double pse_profile_error(double eps) {

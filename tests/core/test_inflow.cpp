@@ -247,6 +247,10 @@ TEST(Inflow, RejectsBadPatchesWithMessages) {
   p.center = {0.5, 0};
   p.radius = 0.2;
   EXPECT_THAT(message(p), HasSubstr("inflow[1]: the patch holds no emission point"));
+  EXPECT_THAT(message(p), HasSubstr("(the patches listed before it cover it)"));
+  p.label = "ambient.faces: ymin";  // a caller's name for the patch replaces inflow[1]
+  EXPECT_THAT(message(p), HasSubstr("ambient.faces: ymin: the patch holds no emission point"));
+  p.label.clear();
   // A rectangle of no or negative size (which once looped over 2^64 lattice points), and a
   // spacing wider than the patch.
   p.axis = 0;

@@ -34,6 +34,7 @@ struct InflowPatch {
   double radius = 0;   ///< of a disc (a segment of half-length radius in 2D)
   double concentration = 0;
   double spacing = 0;  ///< lattice spacing h of the emission points and of the particles
+  std::string label;   ///< its name in messages; empty: "inflow[k]", k its place in the list
 
   bool covers(const Vec<D>& x) const {
     switch (shape) {
@@ -61,8 +62,8 @@ public:
   Inflow(const std::vector<InflowPatch<D>>& patches, const Box<D>& domain) {
     for (std::size_t k = 0; k < patches.size(); ++k) {
       const auto& patch = patches[k];
-      PARTRANS_REQUIRE(patch.spacing > 0, ConfigError,
-                       fmt::format("inflow[{}]: spacing must be positive", k));
+      labels_.push_back(patch.label.empty() ? fmt::format("inflow[{}]", k) : patch.label);
+      PARTRANS_REQUIRE(patch.spacing > 0, ConfigError, fmt::format("{}: spacing must be positive", labels_[k]));
       add_patch(patch, k, patches, domain);
     }
   }
@@ -104,9 +105,10 @@ public:
       // A velocity that fills a column by more than a million spacings in one step (or is not
       // finite) would emit without end: stop with the patch named instead.
       PARTRANS_REQUIRE(pt.column < 1e6 * pt.spacing, InputError,
-                       fmt::format("inflow[{}]: the normal velocity at its point {} carries {:.3g} spacings of fluid "
+                       fmt::format("{}: the normal velocity at its point {} carries {:.3g} spacings of fluid "
                                    "into the domain in one step of {}; expected a step that moves it by a few at most",
-                                   pt.patch, fmt::format("({})", fmt::join(pt.x, ", ")), pt.column / pt.spacing, dt));
+                                   labels_[pt.patch], fmt::format("({})", fmt::join(pt.x, ", ")), pt.column / pt.spacing,
+                                   dt));
       while (pt.column >= (double(pt.emitted) + 0.5) * pt.spacing) {
         const double depth = pt.column - (double(pt.emitted) + 0.5) * pt.spacing;
         Vec<D> x = pt.x;
@@ -168,15 +170,15 @@ private:
         continue;
       }
       PARTRANS_REQUIRE(box.extent(a) > 0, ConfigError,
-                       fmt::format("inflow[{}]: the patch has no extent along {} (a rectangle's size must be positive)",
-                                   index, axis_name(a)));
+                       fmt::format("{}: the patch has no extent along {} (a rectangle's size must be positive)",
+                                   labels_[index], axis_name(a)));
       PARTRANS_REQUIRE(box.lower[a] >= domain.lower[a] - 1e-12 && box.upper[a] <= domain.upper[a] + 1e-12,
                        ConfigError,
-                       fmt::format("inflow[{}]: patch extends beyond the domain face along {}", index, axis_name(a)));
-      // A spacing wider than the patch would put one point on it whose columns take longer
-      // than the patch's own crossing to fill: almost certainly not what was meant.
+                       fmt::format("{}: patch extends beyond the domain face along {}", labels_[index], axis_name(a)));
+      // A spacing wider than the patch puts a single point on it: almost certainly not what
+      // was meant.
       PARTRANS_REQUIRE(patch.spacing <= box.extent(a) * (1 + 1e-12), ConfigError,
-                       fmt::format("inflow[{}]: spacing {} is larger than the patch ({:.6g} along {})", index,
+                       fmt::format("{}: spacing {} is larger than the patch ({:.6g} along {})", labels_[index],
                                    patch.spacing, box.extent(a), axis_name(a)));
       n[a] = std::max<std::size_t>(1, static_cast<std::size_t>(std::llround(box.extent(a) / patch.spacing)));
       h[a] = box.extent(a) / double(n[a]);
@@ -208,7 +210,8 @@ private:
                          patch.concentration, index});
     }
     PARTRANS_REQUIRE(points_.size() > first, ConfigError,
-                     fmt::format("inflow[{}]: the patch holds no emission point at spacing {}", index, patch.spacing));
+                     fmt::format("{}: the patch holds no emission point at spacing {}{}", labels_[index], patch.spacing,
+                                 overlapped ? " (the patches listed before it cover it)" : ""));
     // A disc's lattice misses its exact area by the staircase error: scale the point areas
     // so the patch area is exact, and with it the flux of a uniform inflow.
     if (patch.shape == PatchShape::disc && !overlapped) {
@@ -228,6 +231,7 @@ private:
   }
 
   std::vector<Point> points_;
+  std::vector<std::string> labels_;  ///< per patch, for messages
   std::array<std::vector<double>, D> coords_, velocity_;
   std::vector<double> divergence_, advance_;
 };
