@@ -21,8 +21,10 @@ list(APPEND CMAKE_MODULE_PATH ${PROJECT_SOURCE_DIR}/cmake)
 # The kernel loops run 2 to 3 times faster with the build machine's full vector width (AVX2,
 # AVX-512) than with the x86-64 baseline (SSE2). Values do not change: -ffp-contract=off keeps
 # a * b + c two roundings (g++ would otherwise fuse it where FMA exists, so that the same
-# formula gives other bits in another loop), and nothing is reassociated. Turn it off for a
-# binary that must run on other processors.
+# formula gives other bits in another loop), the fused multiply-adds the code asks for
+# (std::fma, lanes::fma) are rounded once on every processor (in software where it has no
+# FMA instruction), and nothing is reassociated. Turn it off for a binary that must run on
+# other processors.
 add_compile_options($<$<COMPILE_LANGUAGE:CXX>:-ffp-contract=off>)
 if(PARTRANS_NATIVE)
   include(CheckCXXCompilerFlag)

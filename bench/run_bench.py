@@ -338,10 +338,11 @@ def stream_by_threads(figures):
     return {f["parameters"]["threads"]: f["value"] for f in figures if f["name"] == "stream.triad_bytes_per_s"}
 
 
-def peak_by_threads(figures):
-    """The rate of separate vector multiplies and adds (the operations the kernels use) per thread count."""
+def peak_by_threads(figures, fused):
+    """Per thread count, the rate of fused vector multiply-adds (fused=True: the gridded RK4
+    step forms its sums with them) or of separate multiplies and adds (the scatter's kernel)."""
     return {f["parameters"]["threads"]: f["value"] for f in figures
-            if f["name"] == "peak.flops_per_s" and not f["parameters"]["fused"]}
+            if f["name"] == "peak.flops_per_s" and f["parameters"]["fused"] == fused}
 
 
 def derived_figures(figures, m):
@@ -349,17 +350,19 @@ def derived_figures(figures, m):
     peer's on the same problem."""
     out = []
     stream = stream_by_threads(figures)
-    peak = peak_by_threads(figures)
+    peak = {"advection": peak_by_threads(figures, True), "reconstruction": peak_by_threads(figures, False)}
     for f in figures:
         p = f["parameters"]
         if f["name"] == "advection.particle_steps_per_s" and p["threads"] in stream:
             out.append(figure("advection.stream_fraction", f["value"] * p["bytes_per_particle_step"] /
                               stream[p["threads"]], "fraction of STREAM triad bandwidth", m, **p,
                               stream_bytes_per_s=stream[p["threads"]]))
-        if f["name"] in ("advection.flops_per_s", "reconstruction.flops_per_s") and p["threads"] in peak:
-            out.append(figure(f["name"].split(".")[0] + ".peak_fraction", f["value"] / peak[p["threads"]],
-                              "fraction of the peak rate of separate multiplies and adds", m, **p,
-                              peak_flops_per_s=peak[p["threads"]]))
+        kind = f["name"].split(".")[0]
+        if f["name"] in ("advection.flops_per_s", "reconstruction.flops_per_s") and p["threads"] in peak[kind]:
+            out.append(figure(kind + ".peak_fraction", f["value"] / peak[kind][p["threads"]],
+                              "fraction of the peak rate of " +
+                              ("fused multiply-adds" if kind == "advection" else "separate multiplies and adds"),
+                              m, **p, peak_flops_per_s=peak[kind][p["threads"]]))
     out += memory_line_figures(figures, m)
     for peer in (f for f in figures if f["name"] == "advection.scipy.particle_steps_per_s"):
         pp = peer["parameters"]

@@ -209,10 +209,11 @@ TEST(Lanes, UniformGridStepGivesTheBitsOfTheBatchedStages) {
 }
 
 TEST(Lanes, UniformAxesGiveTheBitsOfTheirNodes) {
-  // On an axis made by Axis::uniform the step computes a cell's ends, first + i * spacing,
-  // except the last node, which is `last` (here 0.9, one unit in the last place away from
-  // the formula's). Nodes read from a file are uniform to round-off without being the
-  // formula's exactly: the step then loads the cell's ends.
+  // On an axis made by Axis::uniform (equispaced) the step computes a cell's lower node,
+  // fma(i, spacing, first), and uses 1 / spacing for every cell, the last one included
+  // (whose upper node is `last`, here 0.9, one unit in the last place away from the
+  // formula's). Nodes read from a file are uniform to round-off without being the formula's
+  // exactly: the step then loads the cell's lower node and inverse width.
   const Deformation3D deformation(3);
   const Box<3> box = deformation.domain();
   std::vector<double> nodes(11);
@@ -224,7 +225,10 @@ TEST(Lanes, UniformAxesGiveTheBitsOfTheirNodes) {
   for (std::size_t i = 0; i + 1 < read.size(); ++i)
     off = off || read.node(i) != read.first() + double(i) * read.spacing();
   ASSERT_TRUE(off) << "the test needs nodes that are not the spacing formula's";
+  EXPECT_FALSE(read.equispaced());
   const Axis made = Axis::uniform(0.1, 0.9, 12);
+  EXPECT_TRUE(made.equispaced());
+  EXPECT_TRUE(Axis::from_nodes(made.nodes()).equispaced());
   ASSERT_NE(made.last(), made.first() + 11 * made.spacing()) << "the test needs a last node off the formula";
   const Grid<3> g(std::array<Axis, 3>{made, read, Axis::uniform(box.lower[2], box.upper[2], 9)});
   ParticleStore<3> start;

@@ -3,7 +3,9 @@
 // Node (i, j, k) has linear index i + nx * (j + ny * k): x varies fastest, as in VTK.
 #include <algorithm>
 #include <array>
+#include <bit>
 #include <cstddef>
+#include <cstdint>
 #include <string>
 #include <utility>
 #include <vector>
@@ -27,7 +29,8 @@ public:
     a.spacing_ = (last - first) / double(count - 1);
     for (std::size_t i = 0; i < count; ++i) a.nodes_[i] = first + double(i) * a.spacing_;
     a.nodes_.back() = last;
-    a.uniform_ = true;
+    a.uniform_ = a.equispaced_ = true;
+    a.inverse_spacing_ = 1 / a.spacing_;
     return a;
   }
 
@@ -45,6 +48,12 @@ public:
       if (std::abs(nodes[i] - nodes[i - 1] - a.spacing_) > 1e-12 * (nodes.back() - nodes.front()))
         a.uniform_ = false;
     a.nodes_ = std::move(nodes);
+    a.inverse_spacing_ = 1 / a.spacing_;
+    a.equispaced_ = a.uniform_;
+    for (std::size_t i = 0; i + 1 < a.nodes_.size(); ++i)
+      if (std::bit_cast<std::uint64_t>(a.nodes_[i]) !=
+          std::bit_cast<std::uint64_t>(a.nodes_.front() + double(i) * a.spacing_))
+        a.equispaced_ = false;
     return a;
   }
 
@@ -56,6 +65,12 @@ public:
   bool is_uniform() const { return uniform_; }
   /// Mean spacing (the spacing of a uniform axis).
   double spacing() const { return spacing_; }
+  /// 1 / spacing(), rounded once.
+  double inverse_spacing() const { return inverse_spacing_; }
+  /// Every node but the last is exactly first() + i * spacing(), as Axis::uniform makes them
+  /// (the last is last()): interpolation then computes a cell's lower node instead of
+  /// looking it up (linear_stencil).
+  bool equispaced() const { return equispaced_; }
 
   /// Cell index i in [0, size-2] with nodes[i] <= x <= nodes[i+1], clamping x to the axis.
   std::size_t cell(double x) const {
@@ -73,8 +88,8 @@ public:
 
 private:
   std::vector<double> nodes_;
-  double spacing_ = 0;
-  bool uniform_ = false;
+  double spacing_ = 0, inverse_spacing_ = 0;
+  bool uniform_ = false, equispaced_ = false;
 };
 
 /// Tensor-product structured grid in D dimensions.

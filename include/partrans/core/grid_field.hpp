@@ -99,12 +99,6 @@ public:
       // point inside the period wraps to itself without a division and a floor.
       no_wrap_below_[a] = (ax.last() - ax.first()) * (1 - 0x1p-50);
       cells_per_length_[a] = double(ax.size() - 1) / (ax.last() - ax.first());
-      equispaced_nodes_[a] = ax.is_uniform();
-      for (std::size_t i = 0; i + 1 < ax.size(); ++i) {
-        const double formula = ax.first() + double(i) * ax.spacing();
-        if (std::bit_cast<std::uint64_t>(ax.node(i)) != std::bit_cast<std::uint64_t>(formula))
-          equispaced_nodes_[a] = false;
-      }
     }
   }
 
@@ -148,8 +142,8 @@ public:
 
   /// Linear interpolation without a validity mask takes a fused path: the time is located
   /// once per batch instead of once per point, only the Jacobian's diagonal is computed,
-  /// 1/h comes from a table and points inside a periodic axis skip the wrap. Same bits as
-  /// `at` followed by the trace (the tests compare them).
+  /// 1/h of a rectilinear cell comes from a table and points inside a periodic axis skip
+  /// the wrap. Same bits as `at` followed by the trace (the tests compare them).
   void evaluate(double t, ConstPoints<D> x, MutablePoints<D> u, double* div) const override {
     if (!fused_linear()) return Base::evaluate(t, x, u, div);
     this->evaluate_with(linear_evaluator(t), x, u, div);
@@ -268,21 +262,21 @@ private:
         for (int b = 0; b < nb; ++b) {
           LaneBlock& blk = block[b];
           std::array<Lane, D> xs;
-          for (int a = 0; a < D; ++a) xs[a] = first ? blk.x0[a] : blk.x0[a] + h * blk.k[a];
+          for (int a = 0; a < D; ++a) xs[a] = first ? blk.x0[a] : lanes::fma(h, blk.k[a], blk.x0[a]);
           stencil_lanes(xs, stencil[b]);
         }
         for (int b = 0; b < nb; ++b) {
           LaneBlock& blk = block[b];
           corners_lanes(ts[st], stencil[b], blk.k, blk.kdiv);
-          for (int a = 0; a < D; ++a) blk.acc[a] = (first ? Lane{} : blk.acc[a]) + weight * blk.k[a];
-          blk.accdiv = (first ? Lane{} : blk.accdiv) + weight * blk.kdiv;
+          for (int a = 0; a < D; ++a) blk.acc[a] = lanes::fma(weight, blk.k[a], first ? Lane{} : blk.acc[a]);
+          blk.accdiv = lanes::fma(weight, blk.kdiv, first ? Lane{} : blk.accdiv);
         }
       }
       for (int b = 0; b < nb; ++b) {
         const LaneBlock& blk = block[b];
-        for (int a = 0; a < D; ++a) lanes::store(x.axis[a] + start(b), blk.x0[a] + dt * blk.acc[a], size(b));
+        for (int a = 0; a < D; ++a) lanes::store(x.axis[a] + start(b), lanes::fma(dt, blk.acc[a], blk.x0[a]), size(b));
         double* lv = log_volume + start(b);
-        lanes::store(lv, lanes::load(lv, size(b)) + dt * blk.accdiv, size(b));
+        lanes::store(lv, lanes::fma(dt, blk.accdiv, lanes::load(lv, size(b))), size(b));
       }
     }
   }
@@ -336,24 +330,23 @@ private:
       }
       xq = xq < lo ? lanes::splat(lo) : (hi < xq ? lanes::splat(hi) : xq);  // std::clamp
       const auto last_cell = static_cast<std::int64_t>(axis.size() - 2);
-      if (axis.is_uniform()) {  // Axis::cell, lane-parallel
-        const Lane sc = (xq - node[0]) / axis.spacing();
-        const LaneIndex i = lanes::truncate_positive(sc);
+      Lane left;
+      if (axis.equispaced()) {  // equispaced_cell, then the cell's lower node from its index
+        const LaneIndex i = lanes::truncate_positive((xq - lo) * axis.inverse_spacing());
         cell[a] = i < last_cell ? i : lanes::splat_index(last_cell);
+        left = lanes::fma(__builtin_convertvector(cell[a], Lane), lanes::splat(axis.spacing()), lanes::splat(lo));
+        inv[a] = lanes::splat(axis.inverse_spacing());
       } else {
-        cell[a] = rectilinear_cells(axis, xq);
-      }
-      Lane left, right;
-      if (equispaced_nodes_[a]) {  // the bits of the node table and of inverse_spacing_
-        const Lane i = __builtin_convertvector(cell[a], Lane);
-        left = node[0] + i * axis.spacing();
-        right = cell[a] < last_cell ? node[0] + (i + 1) * axis.spacing() : lanes::splat(hi);
-        inv[a] = 1 / (right - left);
-      } else {
-        left = lanes::gather(node, cell[a]), right = lanes::gather(node + 1, cell[a]);
+        if (axis.is_uniform()) {  // Axis::cell, lane-parallel
+          const LaneIndex i = lanes::truncate_positive((xq - lo) / axis.spacing());
+          cell[a] = i < last_cell ? i : lanes::splat_index(last_cell);
+        } else {
+          cell[a] = rectilinear_cells(axis, xq);
+        }
+        left = lanes::gather(node, cell[a]);
         inv[a] = lanes::gather(inverse_spacing_[a].data(), cell[a]);
       }
-      s1[a] = (xq - left) / (right - left);
+      s1[a] = (xq - left) * inv[a];
     }
   }
 
@@ -403,15 +396,15 @@ private:
           const Lane wx = i == 0 ? 1 - s1[0] : s1[0];
           const Lane dwx = i == 0 ? -inv[0] : inv[0];
           const Lane w = wx * wyz;
-          v[0] += w * f[i * D];
-          g[0] += (dwx * wyz) * f[i * D];
+          v[0] = lanes::fma(w, f[i * D], v[0]);
+          g[0] = lanes::fma(dwx * wyz, f[i * D], g[0]);
           if constexpr (D > 1) {
-            v[Y] += w * f[i * D + Y];
-            g[Y] += (wx * dwy * wz) * f[i * D + Y];
+            v[Y] = lanes::fma(w, f[i * D + Y], v[Y]);
+            g[Y] = lanes::fma(wx * dwy * wz, f[i * D + Y], g[Y]);
           }
           if constexpr (D > 2) {
-            v[Z] += w * f[i * D + Z];
-            g[Z] += (wx * wy * dwz) * f[i * D + Z];
+            v[Z] = lanes::fma(w, f[i * D + Z], v[Z]);
+            g[Z] = lanes::fma(wx * wy * dwz, f[i * D + Z], g[Z]);
           }
         }
       }
@@ -443,10 +436,18 @@ private:
       x = (d > 0 && d < no_wrap_below_[a]) ? lo + d : lo + d - period * std::floor(d / period);
     }
     x = std::clamp(x, axis.first(), axis.last());
-    const std::size_t i = axis.cell(x);
-    const double h = axis.node(i + 1) - axis.node(i);
-    const double s = (x - axis.node(i)) / h;
-    const double inv = inverse_spacing_[a][i];
+    std::size_t i;
+    double left, inv;
+    if (axis.equispaced()) {
+      i = equispaced_cell(axis, x);
+      left = std::fma(double(i), axis.spacing(), axis.first());
+      inv = axis.inverse_spacing();
+    } else {
+      i = axis.cell(x);
+      left = axis.node(i);
+      inv = inverse_spacing_[a][i];
+    }
+    const double s = (x - left) * inv;
     return Stencil<2>{{i, i + 1}, {1 - s, s}, {-inv, inv}};
   }
 
@@ -525,9 +526,6 @@ private:
   ValidityMask valid_;
   std::array<std::vector<double>, D> inverse_spacing_;  ///< per axis, 1 / (x_{i+1} - x_i) per cell
   Vec<D> no_wrap_below_{};
-  /// Per axis: every node but the last is exactly first + i * spacing (as Axis::uniform
-  /// makes them), so the step computes a cell's ends instead of loading them.
-  std::array<bool, D> equispaced_nodes_{};
   /// For prefetch_rows: per axis, cells per unit length.
   std::array<double, D> cells_per_length_{};
 };

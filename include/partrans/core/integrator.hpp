@@ -6,6 +6,7 @@
 // stage needs only the previous stage's slope: a particle's stages fit in registers, and the
 // batched form needs three scratch arrays per coordinate whatever the order.
 #include <array>
+#include <cmath>
 #include <string>
 #include <vector>
 
@@ -76,7 +77,7 @@ public:
           const double* k = k_[a].data();
           double* xs = stage_[a].data();
 #pragma omp parallel for schedule(static)
-          for (std::ptrdiff_t p = 0; p < np; ++p) xs[p] = x[p] + h * k[p];
+          for (std::ptrdiff_t p = 0; p < np; ++p) xs[p] = std::fma(h, k[p], x[p]);
           at.axis[a] = xs;
         }
       }
@@ -88,14 +89,14 @@ public:
       const bool first = (s == 0);
 #pragma omp parallel for schedule(static)
       for (std::ptrdiff_t p = 0; p < np; ++p) {
-        for (int a = 0; a < D; ++a) acc_[a][p] = (first ? 0.0 : acc_[a][p]) + b * k_[a][p];
-        accdiv_[p] = (first ? 0.0 : accdiv_[p]) + b * kdiv_[p];
+        for (int a = 0; a < D; ++a) acc_[a][p] = std::fma(b, k_[a][p], first ? 0.0 : acc_[a][p]);
+        accdiv_[p] = std::fma(b, kdiv_[p], first ? 0.0 : accdiv_[p]);
       }
     }
 #pragma omp parallel for schedule(static)
     for (std::ptrdiff_t p = 0; p < np; ++p) {
-      for (int a = 0; a < D; ++a) particles.position[a][p] += dt * acc_[a][p];
-      particles.log_volume[p] += dt * accdiv_[p];
+      for (int a = 0; a < D; ++a) particles.position[a][p] = std::fma(dt, acc_[a][p], particles.position[a][p]);
+      particles.log_volume[p] = std::fma(dt, accdiv_[p], particles.log_volume[p]);
     }
   }
 

@@ -30,16 +30,39 @@ struct Stencil {
   std::array<double, W> dw{};
 };
 
-/// Linear stencil at x (clamped to the axis).
+/// The cell of x (inside the axis) for a linear stencil on an equispaced axis: the lower
+/// node's index from a product by the inverse spacing. Next to a node it may be the cell
+/// on the other side of Axis::cell's (a product is not a division); the stencil is the same
+/// function there, to round-off.
+inline std::size_t equispaced_cell(const Axis& axis, double x) {
+  const double s = (x - axis.first()) * axis.inverse_spacing();
+  if (!(s > 0)) return 0;  // also catches NaN
+  return std::min(static_cast<std::size_t>(s), axis.size() - 2);
+}
+
+/// Linear stencil at x (clamped to the axis): weights 1 - s and s with
+/// s = (x - x_i) / (x_{i+1} - x_i) computed as a product by the inverse width, derivative
+/// weights -1/h and 1/h. On an equispaced axis (Axis::equispaced) x_i is fma(i, h, x_0) and
+/// 1/h the axis's inverse spacing, so no node is looked up; elsewhere both come from the
+/// nodes. GridVelocityField's step computes them the same way, with the same bits.
 inline Stencil<2> linear_stencil(const Axis& axis, double x) {
   x = std::clamp(x, axis.first(), axis.last());
-  const std::size_t i = axis.cell(x);
-  const double h = axis.node(i + 1) - axis.node(i);
-  const double s = (x - axis.node(i)) / h;
+  std::size_t i;
+  double left, inv;
+  if (axis.equispaced()) {
+    i = equispaced_cell(axis, x);
+    left = std::fma(double(i), axis.spacing(), axis.first());
+    inv = axis.inverse_spacing();
+  } else {
+    i = axis.cell(x);
+    left = axis.node(i);
+    inv = 1 / (axis.node(i + 1) - left);
+  }
+  const double s = (x - left) * inv;
   Stencil<2> st;
   st.node = {i, i + 1};
   st.w = {1 - s, s};
-  st.dw = {-1 / h, 1 / h};
+  st.dw = {-inv, inv};
   return st;
 }
 
@@ -125,7 +148,8 @@ inline Stencil<4> cubic_stencil(const Axis& axis, double x, bool periodic) {
 }
 
 /// Interpolates C interleaved components (`values[node * C + c]`, double or float; the
-/// arithmetic is in double) with per-axis stencils.
+/// arithmetic is in double) with per-axis stencils, each corner's term added by a fused
+/// multiply-add (one rounding instead of two, and half the instructions).
 /// Writes `value[C]` and, when `grad` is not null, `grad[c * D + axis]` = d value_c / d x_axis.
 /// Nested loops over the axes (x innermost, as the nodes are stored) with the products of
 /// the other axes' weights hoisted out, so the compiler unrolls them for a fixed width.
@@ -150,15 +174,15 @@ void interpolate(const Grid<D>& grid, const T* values, const std::array<Stencil<
       for (int i = 0; i < W; ++i) {
         const T* f = values + (row + st[0].node[i]) * C;
         const double w = st[0].w[i] * wyz;
-        for (int c = 0; c < C; ++c) value[c] += w * f[c];
+        for (int c = 0; c < C; ++c) value[c] = std::fma(w, double(f[c]), value[c]);
         if (grad) {
           const double gx = st[0].dw[i] * wyz;
           const double gy = st[0].w[i] * dwy * wz;
           const double gz = st[0].w[i] * wy * dwz;
           for (int c = 0; c < C; ++c) {
-            grad[c * D + 0] += gx * f[c];
-            if constexpr (D > 1) grad[c * D + 1] += gy * f[c];
-            if constexpr (D > 2) grad[c * D + 2] += gz * f[c];
+            grad[c * D + 0] = std::fma(gx, double(f[c]), grad[c * D + 0]);
+            if constexpr (D > 1) grad[c * D + 1] = std::fma(gy, double(f[c]), grad[c * D + 1]);
+            if constexpr (D > 2) grad[c * D + 2] = std::fma(gz, double(f[c]), grad[c * D + 2]);
           }
         }
       }
@@ -192,10 +216,10 @@ inline void linear_value_and_diagonal(const Grid<D>& grid, const T* values, cons
       for (int i = 0; i < 2; ++i) {
         const T* f = row + i * D;
         const double w = st[0].w[i] * wyz;
-        for (int c = 0; c < D; ++c) v[c] += w * f[c];
-        g[0] += (st[0].dw[i] * wyz) * f[0];
-        if constexpr (D > 1) g[1] += (st[0].w[i] * dwy * wz) * f[1];
-        if constexpr (D > 2) g[2] += (st[0].w[i] * wy * dwz) * f[2];
+        for (int c = 0; c < D; ++c) v[c] = std::fma(w, double(f[c]), v[c]);
+        g[0] = std::fma(st[0].dw[i] * wyz, double(f[0]), g[0]);
+        if constexpr (D > 1) g[1] = std::fma(st[0].w[i] * dwy * wz, double(f[1]), g[1]);
+        if constexpr (D > 2) g[2] = std::fma(st[0].w[i] * wy * dwz, double(f[2]), g[2]);
       }
     }
   }

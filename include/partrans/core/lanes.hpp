@@ -4,9 +4,10 @@
 // The gridded RK4 step (grid_field.hpp) runs its points through the arithmetic in these,
 // so that each quantity of a block stays in a register instead of going through an array in
 // memory between loops; the scatter (grid_scatter.hpp) runs a row of nodes through them.
-// Every operation is the scalar operation lane by lane (+, -, *, /, square roots and
-// comparisons are exact IEEE operations on each lane, and the build does not contract
-// multiply-adds), so a lane gives the bits of the scalar code at any width.
+// Every operation is the scalar operation lane by lane (+, -, *, /, square roots, fused
+// multiply-adds and comparisons are correctly rounded IEEE operations on each lane; the build
+// does not contract multiply-adds of its own, so only the explicit lanes::fma and std::fma
+// fuse), so a lane gives the bits of the scalar code at any width.
 #include <array>
 #include <cmath>
 #include <cstddef>
@@ -120,6 +121,32 @@ inline Real sqrt(const Real& x) {
 #endif
   return r;
 }
+
+/// a * b + c rounded once in each lane, as std::fma: one instruction where the target has
+/// fused multiply-adds, std::fma lane by lane (correctly rounded in software) where not.
+inline Real fma(const Real& a, const Real& b, const Real& c) {
+  Real r;
+#if defined(__AVX512F__)
+  __m512d va, vb, vc;
+  std::memcpy(&va, &a, sizeof a), std::memcpy(&vb, &b, sizeof b), std::memcpy(&vc, &c, sizeof c);
+  const __m512d v = _mm512_fmadd_pd(va, vb, vc);
+  std::memcpy(&r, &v, sizeof r);
+#elif defined(__AVX__) && defined(__FMA__)
+  __m256d va, vb, vc;
+  std::memcpy(&va, &a, sizeof a), std::memcpy(&vb, &b, sizeof b), std::memcpy(&vc, &c, sizeof c);
+  const __m256d v = _mm256_fmadd_pd(va, vb, vc);
+  std::memcpy(&r, &v, sizeof r);
+#elif defined(__SSE2__) && defined(__FMA__)
+  __m128d va, vb, vc;
+  std::memcpy(&va, &a, sizeof a), std::memcpy(&vb, &b, sizeof b), std::memcpy(&vc, &c, sizeof c);
+  const __m128d v = _mm_fmadd_pd(va, vb, vc);
+  std::memcpy(&r, &v, sizeof r);
+#else
+  for (int q = 0; q < width; ++q) r[q] = std::fma(a[q], b[q], c[q]);
+#endif
+  return r;
+}
+inline Real fma(double a, const Real& b, const Real& c) { return fma(splat(a), b, c); }
 
 /// base[at[q]] in lane q, converted to double (base may hold float). A gather instruction
 /// was slower than these loads on the processor measured (docs/performance.md).

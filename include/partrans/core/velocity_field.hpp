@@ -5,6 +5,7 @@
 // interface fits a GPU later.
 #include <algorithm>
 #include <array>
+#include <cmath>
 #include <cstddef>
 #include <string>
 
@@ -27,7 +28,9 @@ struct MutablePoints {
 
 /// An explicit Runge-Kutta scheme whose Butcher matrix has only a sub-diagonal (Euler,
 /// midpoint RK2, classical RK4): stage s is evaluated at time t + c[s] dt and at
-/// x + dt a[s] k_{s-1} (stage 0 at x), and the step is x + dt sum_s b[s] k_s.
+/// x + dt a[s] k_{s-1} (stage 0 at x), and the step is x + dt sum_s b[s] k_s. Every
+/// implementation forms these with fused multiply-adds in this order (x + h k, then the sum
+/// b[0] k_0 + b[1] k_1 + ..., then x + dt sum), so all give the same bits.
 struct RkTableau {
   int stages = 1;
   std::array<double, 4> a{}, c{}, b{};
@@ -137,15 +140,15 @@ protected:
         const double h = dt * s.a[st], b = s.b[st];
         for (std::ptrdiff_t q = 0; q < m; ++q) {
           Vec<D> xs;
-          for (int a = 0; a < D; ++a) xs[a] = first ? x0[q][a] : x0[q][a] + h * k[q][a];
+          for (int a = 0; a < D; ++a) xs[a] = first ? x0[q][a] : std::fma(h, k[q][a], x0[q][a]);
           const double kdiv = e[st](xs, k[q]);
-          for (int a = 0; a < D; ++a) acc[q][a] = (first ? 0.0 : acc[q][a]) + b * k[q][a];
-          accdiv[q] = (first ? 0.0 : accdiv[q]) + b * kdiv;
+          for (int a = 0; a < D; ++a) acc[q][a] = std::fma(b, k[q][a], first ? 0.0 : acc[q][a]);
+          accdiv[q] = std::fma(b, kdiv, first ? 0.0 : accdiv[q]);
         }
       }
       for (std::ptrdiff_t q = 0; q < m; ++q) {
-        for (int a = 0; a < D; ++a) x.axis[a][p0 + q] = x0[q][a] + dt * acc[q][a];
-        log_volume[p0 + q] += dt * accdiv[q];
+        for (int a = 0; a < D; ++a) x.axis[a][p0 + q] = std::fma(dt, acc[q][a], x0[q][a]);
+        log_volume[p0 + q] = std::fma(dt, accdiv[q], log_volume[p0 + q]);
       }
     }
   }
