@@ -558,7 +558,11 @@ RunSummary run(const CaseConfig& c, const RunOptions& options) {
   };
   // A run that fails part-way (a particle's position turns non-finite, the disk fills) takes
   // back the files it wrote, and the folder if it made it, so that no half-written output is
-  // left; an interrupted run keeps them (complete up to the step it stopped at).
+  // left; an interrupted run keeps them (complete up to the step it stopped at). An error
+  // from the core in a step (an inflow that would emit without end) gets the case file and
+  // the step in front of its message.
+  std::size_t failed_step = 0;
+  double failed_time = c.time.start;
   try {
     if (c.output.steady_reference) {
       // Traced back for up to 20 crossings of the domain's diagonal at the rms speed; a node
@@ -578,6 +582,7 @@ RunSummary run(const CaseConfig& c, const RunOptions& options) {
     for (std::size_t s = 1; s <= steps; ++s) {
       const double t0 = c.time.start + double(s - 1) * dt;
       const double t1 = s == steps ? c.time.end : c.time.start + double(s) * dt;
+      failed_step = s, failed_time = t0;
       const StepReport report = transport.step(t0, dt);
       ledger_row(s, t1, report);
       if (average && t1 >= c.average.start - 1e-9 * dt && since_average++ % c.average.every == 0) {
@@ -606,7 +611,18 @@ RunSummary run(const CaseConfig& c, const RunOptions& options) {
   } catch (...) {
     for (const auto& file : summary.files) fs::remove(out_dir / file, ec);
     if (!existed) fs::remove(out_dir, ec);  // only if empty: nothing else is touched
-    throw;
+    const auto where = [&](const std::exception& e) {
+      return fmt::format("{}: step {} (from t = {}): {}", c.file, failed_step, failed_time, e.what());
+    };
+    try {
+      throw;
+    } catch (const InputError& e) {
+      if (failed_step > 0) throw InputError(where(e));
+      throw;
+    } catch (const ConfigError& e) {
+      if (failed_step > 0) throw ConfigError(where(e));
+      throw;
+    }
   }
 
   const MassLedger& l = transport.ledger();

@@ -397,7 +397,7 @@ TEST(RunCase, FailureMidRunLeavesNoOutput) {
                                       "particles = false", "every = 1");
   TempDir dir;
   const auto msg = failure_of<InputError>(dir, runaway);
-  EXPECT_THAT(msg, HasSubstr("inflow[0]: the normal velocity at its point"));
+  EXPECT_THAT(msg, HasSubstr("case.toml: step 1 (from t = 0): inflow[0]: the normal velocity at its point"));
   EXPECT_THAT(msg, HasSubstr("spacings of fluid into the domain in one step"));
   // Into a folder that exists: the files go, the folder and what was there before stay.
   TempDir kept;
