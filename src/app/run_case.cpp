@@ -2,6 +2,7 @@
 // checks everything before the output folder is created, steps, and writes the outputs.
 #include "partrans/app/run_case.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -9,6 +10,9 @@
 #include <memory>
 #include <numbers>
 #include <optional>
+#include <regex>
+#include <string>
+#include <vector>
 
 #include <fmt/format.h>
 #include <fmt/ranges.h>
@@ -336,6 +340,24 @@ struct OutputSchedule {
   std::vector<char> at_step;  ///< at_step[s]: write after step s (0: initial state)
 };
 
+/// After a run: removes the regular files of `dir` that are named as a run names its outputs
+/// (field_<step>.vti, particles_<step>.vtp, their .pvd, probes.csv, reference.vti) but
+/// were not written by this one, so that a longer earlier run's snapshots do not sit beside
+/// this run's as if they were part of it. Other files are not touched. Returns the names.
+std::vector<std::string> remove_earlier_outputs(const fs::path& dir, const std::vector<std::string>& written) {
+  static const std::regex own(R"((field_[0-9]{6,}\.vti|particles_[0-9]{6,}\.vtp|field\.pvd|particles\.pvd|probes\.csv|reference\.vti))");
+  std::vector<std::string> removed;
+  std::error_code ec;
+  for (const auto& entry : fs::directory_iterator(dir, ec)) {
+    const std::string name = entry.path().filename().string();
+    if (!entry.is_regular_file(ec) || !std::regex_match(name, own)) continue;
+    if (std::find(written.begin(), written.end(), name) != written.end()) continue;
+    if (fs::remove(entry.path(), ec)) removed.push_back(name);
+  }
+  std::sort(removed.begin(), removed.end());
+  return removed;
+}
+
 template <int D>
 RunSummary run(const CaseConfig& c, const RunOptions& options) {
   // ---- Build and check everything; nothing is written until this is done. ----
@@ -625,6 +647,7 @@ RunSummary run(const CaseConfig& c, const RunOptions& options) {
     }
   }
 
+  summary.removed = remove_earlier_outputs(out_dir, summary.files);
   const MassLedger& l = transport.ledger();
   summary.particles = transport.particles().size();
   summary.initial = l.initial;
@@ -656,6 +679,10 @@ RunSummary run(const CaseConfig& c, const RunOptions& options) {
                                     ? fmt::format("; not steady by the end (last window change {:.3e} >= {:g})",
                                                   average->window_change(), c.average.steady_tolerance)
                                     : std::string());
+    if (!summary.removed.empty())
+      fmt::print("removed {} file(s) of an earlier run from the output folder: {}{}\n", summary.removed.size(),
+                 fmt::join(summary.removed.begin(), summary.removed.begin() + std::min<std::size_t>(summary.removed.size(), 5), ", "),
+                 summary.removed.size() > 5 ? ", ..." : "");
     fmt::print("outputs in {}/\n", summary.output);
   }
   return summary;

@@ -390,6 +390,26 @@ TEST(RunCase, Float32StorageAndSortingKeepTheAnswer) {
   EXPECT_GT(rounded, 0.0);  // the float32 values were used
 }
 
+// A shorter run into the folder of a longer one: the longer run's later snapshots, named as
+// this run names its outputs, go (they would look like part of it); other files stay.
+TEST(RunCase, RunIntoAnEarlierRunsFolderRemovesItsOtherOutputs) {
+  TempDir dir;
+  fs::create_directories(dir.path() / "out");
+  dir.file("out/notes.txt", "mine");
+  dir.file("out/field_000150.vti.bak", "mine too");
+  const std::string every = replace(channel_case(2), "particles = false", "particles = false\nevery = 25");
+  const auto longer = run_text(dir, every);
+  EXPECT_TRUE(longer.removed.empty());
+  ASSERT_TRUE(fs::exists(dir.path() / "out" / "field_000150.vti"));
+  const auto shorter = run_text(dir, replace(every, "end = 3.0", "end = 1.0"));
+  EXPECT_THAT(shorter.removed, ::testing::ElementsAre("field_000075.vti", "field_000100.vti", "field_000125.vti",
+                                                      "field_000150.vti"));
+  std::vector<std::string> left;
+  for (const auto& e : fs::directory_iterator(dir.path() / "out")) left.push_back(e.path().filename().string());
+  EXPECT_THAT(left, ::testing::UnorderedElementsAre("notes.txt", "field_000150.vti.bak", "field_000000.vti",
+                                                    "field_000025.vti", "field_000050.vti", "field.pvd", "ledger.csv"));
+}
+
 // A run that fails after it has written outputs (here at its first step, after the step-0
 // fields: an inflow velocity that would emit without end) takes them back.
 TEST(RunCase, FailureMidRunLeavesNoOutput) {

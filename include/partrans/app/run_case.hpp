@@ -26,6 +26,7 @@ struct Interrupted {
 struct RunSummary {
   std::string output;                ///< the folder written
   std::vector<std::string> files;    ///< every file written, relative to `output`
+  std::vector<std::string> removed;  ///< files of an earlier run under partrans's output names, removed
   std::size_t steps = 0;             ///< steps run (fewer than planned when steady)
   bool steady = false;               ///< the steady criterion of [average] ended the run
   double steady_time = 0;
