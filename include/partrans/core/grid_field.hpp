@@ -428,27 +428,15 @@ private:
 
   bool fused_linear() const { return order_ == Interpolation::linear && valid_.empty(); }
 
-  /// wrapped() then linear_stencil() along axis a, with the same arithmetic.
+  /// wrapped() then linear_stencil() along axis a, with the inverse widths from the table.
   Stencil<2> fused_linear_stencil(int a, double x) const {
     const Axis& axis = grid_.axis(a);
     if (periodic_[a]) {
       const double lo = axis.first(), period = axis.last() - lo, d = x - lo;
       x = (d > 0 && d < no_wrap_below_[a]) ? lo + d : lo + d - period * std::floor(d / period);
     }
-    x = std::clamp(x, axis.first(), axis.last());
-    std::size_t i;
-    double left, inv;
-    if (axis.equispaced()) {
-      i = equispaced_cell(axis, x);
-      left = std::fma(double(i), axis.spacing(), axis.first());
-      inv = axis.inverse_spacing();
-    } else {
-      i = axis.cell(x);
-      left = axis.node(i);
-      inv = inverse_spacing_[a][i];
-    }
-    const double s = (x - left) * inv;
-    return Stencil<2>{{i, i + 1}, {1 - s, s}, {-inv, inv}};
+    return linear_stencil_inside(axis, std::clamp(x, axis.first(), axis.last()),
+                                 [this, a](std::size_t i) { return inverse_spacing_[a][i]; });
   }
 
   void store(std::vector<Snapshot>&& snapshots) {

@@ -40,13 +40,13 @@ inline std::size_t equispaced_cell(const Axis& axis, double x) {
   return std::min(static_cast<std::size_t>(s), axis.size() - 2);
 }
 
-/// Linear stencil at x (clamped to the axis): weights 1 - s and s with
-/// s = (x - x_i) / (x_{i+1} - x_i) computed as a product by the inverse width, derivative
-/// weights -1/h and 1/h. On an equispaced axis (Axis::equispaced) x_i is fma(i, h, x_0) and
-/// 1/h the axis's inverse spacing, so no node is looked up; elsewhere both come from the
-/// nodes. GridVelocityField's step computes them the same way, with the same bits.
-inline Stencil<2> linear_stencil(const Axis& axis, double x) {
-  x = std::clamp(x, axis.first(), axis.last());
+/// Linear stencil at x (inside the axis): weights 1 - s and s with s = (x - x_i) / (x_{i+1} - x_i)
+/// computed as a product by the inverse width, derivative weights -1/h and 1/h. On an
+/// equispaced axis (Axis::equispaced) x_i is fma(i, h, x_0) and 1/h the axis's inverse
+/// spacing, so no node is looked up; elsewhere x_i is the node and `inverse_width(i)` gives
+/// 1 / (x_{i+1} - x_i) (computed, or from a table with the same bits).
+template <class InverseWidth>
+inline Stencil<2> linear_stencil_inside(const Axis& axis, double x, const InverseWidth& inverse_width) {
   std::size_t i;
   double left, inv;
   if (axis.equispaced()) {
@@ -56,14 +56,17 @@ inline Stencil<2> linear_stencil(const Axis& axis, double x) {
   } else {
     i = axis.cell(x);
     left = axis.node(i);
-    inv = 1 / (axis.node(i + 1) - left);
+    inv = inverse_width(i);
   }
   const double s = (x - left) * inv;
-  Stencil<2> st;
-  st.node = {i, i + 1};
-  st.w = {1 - s, s};
-  st.dw = {-inv, inv};
-  return st;
+  return Stencil<2>{{i, i + 1}, {1 - s, s}, {-inv, inv}};
+}
+
+/// Linear stencil at x, clamped to the axis (linear_stencil_inside). GridVelocityField's step
+/// computes the same stencil, with the same bits.
+inline Stencil<2> linear_stencil(const Axis& axis, double x) {
+  return linear_stencil_inside(axis, std::clamp(x, axis.first(), axis.last()),
+                               [&axis](std::size_t i) { return 1 / (axis.node(i + 1) - axis.node(i)); });
 }
 
 namespace detail {
