@@ -2,7 +2,6 @@
 // A velocity field given at the nodes of a structured grid, steady (one snapshot) or as a
 // sequence of snapshots with times, linear in time between them.
 #include <algorithm>
-#include <bit>
 #include <cmath>
 #include <cstdint>
 #include <limits>
