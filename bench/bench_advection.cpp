@@ -25,11 +25,11 @@
 #include <random>
 #include <vector>
 
-#include "partrans/core/analytic_flows.hpp"
-#include "partrans/core/grid_field.hpp"
-#include "partrans/core/integrator.hpp"
-#include "partrans/core/particle_sort.hpp"
-#include "partrans/core/seeding.hpp"
+#include "partrans/core/verify/analytic_flows.hpp"
+#include "partrans/core/field/grid_field.hpp"
+#include "partrans/core/integrate/integrator.hpp"
+#include "partrans/core/particles/particle_sort.hpp"
+#include "partrans/core/sources/seeding.hpp"
 
 using namespace partrans;
 

@@ -12,8 +12,8 @@
 #include <cstdint>
 #include <vector>
 
-#include "partrans/core/boundaries.hpp"
-#include "partrans/core/seeding.hpp"
+#include "partrans/core/particles/boundaries.hpp"
+#include "partrans/core/sources/seeding.hpp"
 
 using namespace partrans;
 

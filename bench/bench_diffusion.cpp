@@ -11,8 +11,8 @@
 
 #include <cstdint>
 
-#include "partrans/core/diffusion.hpp"
-#include "partrans/core/seeding.hpp"
+#include "partrans/core/diffusion/diffusion.hpp"
+#include "partrans/core/sources/seeding.hpp"
 
 using namespace partrans;
 

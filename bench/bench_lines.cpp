@@ -24,7 +24,7 @@
 #include <cstdint>
 #include <vector>
 
-#include "partrans/core/lanes.hpp"
+#include "partrans/core/detail/lanes.hpp"
 #include "vector_chains.hpp"
 
 namespace {

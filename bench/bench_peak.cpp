@@ -20,7 +20,7 @@
 
 #include <cstdint>
 
-#include "partrans/core/lanes.hpp"
+#include "partrans/core/detail/lanes.hpp"
 #include "vector_chains.hpp"
 
 namespace {

@@ -23,9 +23,9 @@
 #include <numbers>
 #include <utility>
 
-#include "partrans/core/grid_scatter.hpp"
-#include "partrans/core/reconstruction.hpp"
-#include "partrans/core/seeding.hpp"
+#include "partrans/core/reconstruct/grid_scatter.hpp"
+#include "partrans/core/reconstruct/reconstruction.hpp"
+#include "partrans/core/sources/seeding.hpp"
 
 using namespace partrans;
 

@@ -15,7 +15,7 @@
 #include <random>
 #include <vector>
 
-#include "partrans/core/lanes.hpp"
+#include "partrans/core/detail/lanes.hpp"
 
 namespace {
 

@@ -16,11 +16,11 @@
 #include <memory>
 #include <string>
 
-#include "partrans/core/analytic_flows.hpp"
-#include "partrans/core/grid_field.hpp"
-#include "partrans/core/integrator.hpp"
-#include "partrans/core/reconstruction.hpp"
-#include "partrans/core/seeding.hpp"
+#include "partrans/core/verify/analytic_flows.hpp"
+#include "partrans/core/field/grid_field.hpp"
+#include "partrans/core/integrate/integrator.hpp"
+#include "partrans/core/reconstruct/reconstruction.hpp"
+#include "partrans/core/sources/seeding.hpp"
 
 using namespace partrans;
 
@@ -68,8 +68,17 @@ int reconstruct_grid(std::size_t per_axis, std::size_t nodes, const std::string&
   const auto particles = lattice(per_axis, box);
   const Grid<3> grid = Grid<3>::uniform(box, {nodes, nodes, nodes});
   ReconstructionOptions opt;
-  opt.method = method == "rsf" ? Method::rsf : Method::plain;
-  opt.kernel = kernel == "wendland_c2" ? KernelType::wendland_c2 : KernelType::m4;
+  // Names from the core's tables: a name not in them is refused, never taken as a default.
+  const auto m = find_choice(method_choices, method);
+  const auto k = find_choice(kernel_choices, kernel);
+  if (!m || !k) {
+    std::fprintf(stderr, "partrans_bench_check: method '%s' or kernel '%s' unknown; methods: %s; kernels: %s\n",
+                 method.c_str(), kernel.c_str(), choice_names(method_choices).c_str(),
+                 choice_names(kernel_choices).c_str());
+    return 2;
+  }
+  opt.method = *m;
+  opt.kernel = *k;
   opt.epsilon = 1.5 * box.extent(0) / double(per_axis);
   const auto r = reconstruct<3>(particles, GridTargets<3>{grid}, opt);
   auto f = open_out(out);

@@ -16,11 +16,11 @@
 
 #include <fmt/format.h>
 
-#include "partrans/core/analytic_flows.hpp"
-#include "partrans/core/grid_field.hpp"
-#include "partrans/core/integrator.hpp"
-#include "partrans/core/reconstruction.hpp"
-#include "partrans/core/seeding.hpp"
+#include "partrans/core/verify/analytic_flows.hpp"
+#include "partrans/core/field/grid_field.hpp"
+#include "partrans/core/integrate/integrator.hpp"
+#include "partrans/core/reconstruct/reconstruction.hpp"
+#include "partrans/core/sources/seeding.hpp"
 
 using namespace partrans;
 

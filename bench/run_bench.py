@@ -827,6 +827,9 @@ def whole_run_table(find):
 
 
 def render_tables(results):
+    """The tables of docs/performance.md, one per <!-- bench:NAME --> marker there. The machine's bounds
+    (stream.*, peak.*, lines.*), the random walk alone (diffusion.*) and the interleaved advection rounds
+    stay in results.json only; the summary table shows the interleaved medians."""
     def find(name, **match):
         return [f for f in results if f["name"] == name and all(f["parameters"].get(k) == v for k, v in match.items())]
 
@@ -882,17 +885,6 @@ def render_tables(results):
                                 f"largest displacement {c['parameters']['max_displacement']:.2f}).")
 
     rows = []
-    for f in find("advection.interleaved.partrans_over_scipy"):
-        p = f["parameters"]
-        rows.append([sci(p["particles"], 2), f"{p['grid']}³", f"float{p['precision']}", p["threads"], p["rounds"],
-                     seconds(one("advection.interleaved.s_per_step", threads=p["threads"])),
-                     seconds(one("advection.interleaved.scipy_s_per_step")), f"{f['value']:.1f}×",
-                     f"{p['lowest_round']:.1f}–{p['highest_round']:.1f}×"])
-    tables["advection_interleaved"] = (table(
-        ["particles", "grid", "field values", "threads", "rounds", "partrans, median step", "SciPy, median step",
-         "speed over SciPy (medians)", "lowest–highest round"], rows) if rows else "_Not measured._")
-
-    rows = []
     for f in sorted(find("reconstruction.s_per_reconstruction"),
                     key=lambda f: (f["parameters"]["particles"], f["parameters"]["method"], f["parameters"]["kernel"],
                                    f["parameters"]["threads"])):
@@ -916,54 +908,6 @@ def render_tables(results):
             f"{checks[0]['parameters']['nodes_per_axis']}³ nodes, both kernels, both methods): largest difference "
             f"{worst['value']:.1e} of the largest value.")
 
-    rows = []
-    for f in sorted(find("stream.triad_bytes_per_s"), key=lambda f: f["parameters"]["threads"]):
-        p = f["parameters"]
-        wa = one("stream.triad_bytes_per_s_write_allocate", threads=p["threads"])
-        rows.append([p["threads"], f"3 × {p['array_bytes'] / 1e6:.0f} MB", f"{f['value'] / 1e9:.1f} GB/s",
-                     f"{wa / 1e9:.1f} GB/s" if wa else "–"])
-    tables["stream"] = table(["threads", "arrays", "triad, 24 B per element", "counting write-allocate, 32 B"], rows)
-
-    rows = []
-    for f in sorted(find("lines.scattered_lines_per_s"), key=lambda f: f["parameters"]["threads"]):
-        p = f["parameters"]
-        rows.append([p["threads"], f"{p['array_bytes'] / 2**20:.0f} MiB", sci(f["value"]),
-                     f"{64 * f['value'] / 1e9:.1f} GB/s", f"{1e9 / f['value'] * p['threads']:.1f} ns"])
-    tables["scattered_lines"] = (table(["threads", "array", "lines per second", "bytes per second (64 per line)",
-                                        "time per line and thread"], rows) if rows else "_Not measured._")
-    hidden = find("lines.hidden_fraction")
-    if hidden:
-        p = hidden[0]["parameters"]
-        a, r, b = (p[f"s_per_item_{k}"] for k in ("arithmetic", "reads", "both"))
-        tables["lines_beside_arithmetic"] = table(
-            ["item", "arithmetic alone", "reads alone", "both in one loop", "longer of the two", "their sum",
-             "share of the reads' time hidden"],
-            [[f"{p['lines_per_item']:.0f} scattered lines, {p['flops_per_item']:.0f} flops", seconds(a), seconds(r),
-              seconds(b), seconds(max(a, r)), seconds(a + r), f"{100 * hidden[0]['value']:.0f} %".replace("-", "−")]])
-    else:
-        tables["lines_beside_arithmetic"] = "_Not measured._"
-    rows = []
-    for f in sorted(find("advection.line_bound_s_per_step"),
-                    key=lambda f: (f["parameters"]["particles"], f["parameters"]["threads"])):
-        p = f["parameters"]
-        rows.append([sci(p["particles"], 2), f"{p['grid']}³", f"float{p['precision']}", p["threads"],
-                     f"{p['field_lines_per_step'] / p['particles']:.3g}", seconds(p["in_cache_s"]), seconds(p["lines_s"]),
-                     seconds(f["value"]), seconds(p["measured_s"]), f"{p['measured_s'] / f['value']:.2f}"])
-    tables["advection_line_bound"] = (table(
-        ["particles", "grid", "field values", "threads", "field lines per particle-step", "in-cache part",
-         "lines at the scattered-line rate", "sum", "measured step", "measured over sum"], rows)
-        if rows else "_Not measured._")
-
-    rows = []
-    for threads in sorted({f["parameters"]["threads"] for f in find("peak.flops_per_s")}):
-        separate = one("peak.flops_per_s", threads=threads, fused=False)
-        fused = one("peak.flops_per_s", threads=threads, fused=True)
-        lanes = find("peak.flops_per_s", threads=threads)[0]["parameters"]["lanes"]
-        rows.append([threads, lanes, f"{separate / 1e9:.0f} Gflop/s" if separate else "–",
-                     f"{fused / 1e9:.0f} Gflop/s" if fused else "–"])
-    tables["peak"] = (table(["threads", "doubles per vector", "separate multiplies and adds",
-                             "fused multiply-adds (2 flops each)"], rows) if rows else "_Not measured._")
-
     store = find("memory.store_bytes_per_particle")
     if store:
         p = store[0]["parameters"]
@@ -980,15 +924,6 @@ def render_tables(results):
     else:
         tables["memory"] = "_Not measured._"
 
-    rows = []
-    for f in sorted(find("diffusion.random_walk_particle_steps_per_s"), key=lambda f: f["parameters"]["threads"]):
-        p = f["parameters"]
-        step = one("diffusion.random_walk_s_per_step", benchmark=p["benchmark"])
-        rows.append([sci(p["particles"], 2), p["threads"], seconds(step), sci(f["value"]),
-                     f"{1e9 * step * p['threads'] / p['particles']:.0f} ns"])
-    tables["random_walk"] = (table(["particles", "threads", "time per step", "particle-steps per second",
-                                    "time per particle and thread"], rows) if rows else "_Not measured._")
-
     tables["whole_run"] = whole_run_table(find)
     tables["summary"] = summary_table(find, one)
     return tables
@@ -996,7 +931,7 @@ def render_tables(results):
 
 def summary_table(find, one):
     """partrans against what a user would run instead, one row per comparison and thread count,
-    from the figures of the tables below it."""
+    from the figures of the tables below it and of the interleaved advection rounds."""
     def span(values, fmt):
         """lo–hi with the unit once ("529–616 ms"), or one value when they print the same."""
         lo, hi = fmt(min(values)), fmt(max(values))

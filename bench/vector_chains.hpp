@@ -8,7 +8,7 @@
 #include <array>
 #include <cstdint>
 
-#include "partrans/core/lanes.hpp"
+#include "partrans/core/detail/lanes.hpp"
 
 namespace partrans::bench {
 

@@ -2,6 +2,9 @@
 add_library(partrans_warnings INTERFACE)
 target_compile_options(partrans_warnings INTERFACE
   -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion
+  # A switch over a choice's enum without a case for one of its values (with_kernel, the
+  # dispatches of the typed configuration) is a build error in every build, not a warning.
+  -Werror=switch
   $<$<BOOL:${PARTRANS_WARNINGS_AS_ERRORS}>:-Werror>)
 
 add_library(partrans_sanitizers INTERFACE)

@@ -16,16 +16,6 @@ namespace {
 using detail::TableReader;
 namespace fs = std::filesystem;
 
-const std::vector<std::string> kFlows = {"rotation", "uniform", "expansion", "swirl", "deformation", "abc"};
-const std::vector<std::string> kFaces = {"xmin", "xmax", "ymin", "ymax", "zmin", "zmax"};
-
-/// Dimension implied by the flow, or 0 when the flow exists in 2D and 3D.
-int flow_dimension(const std::string& flow) {
-  if (flow == "swirl") return 2;
-  if (flow == "deformation" || flow == "abc") return 3;
-  return 0;
-}
-
 std::size_t n_axes(int d) { return static_cast<std::size_t>(d); }
 
 /// The files of one folder whose names match a shell pattern (`*`, `?`, `[...]` in the file
@@ -52,11 +42,9 @@ std::string resolve(const fs::path& base, const std::string& file) {
 void read_field(const TableReader& t, CaseConfig& c, const fs::path& base) {
   FieldConfig& f = c.field;
   const int d = c.dimension;
-  f.type = t.choice("type", {"analytic", "file", "vtk"}, "analytic");
-  if (f.type == "vtk") f.type = "file";
-  f.interpolation = t.choice("interpolation", {"linear", "cubic"}, "linear");
-  f.precision = t.choice("precision", {"float64", "float32"}, "float64");
-  f.periodic = t.strings("periodic");
+  f.type = t.choice("type", field_source_choices, FieldSource::analytic);
+  f.interpolation = t.choice("interpolation", interpolation_choices, Interpolation::linear);
+  f.precision = t.choice("precision", precision_choices, Precision::float64);
   f.gradient_amplitude = t.number("gradient_amplitude", 0.0);
   f.gradient_mode = static_cast<int>(t.count("gradient_mode", 1));
   if (f.gradient_mode < 1) throw t.error("gradient_mode", "expected an integer of at least 1");
@@ -69,10 +57,13 @@ void read_field(const TableReader& t, CaseConfig& c, const fs::path& base) {
   for (const char* key : {"noise_seed", "noise_window"})
     if (t.has(key) && f.noise == 0) throw t.error(key, "only with noise");
   f.project = t.boolean("project", false);
-  for (const auto& axis : f.periodic)
-    if (axis != "x" && axis != "y" && (axis != "z" || d < 3))
+  for (const auto& axis : t.strings("periodic")) {
+    const std::size_t axes = n_axes(d);
+    if (std::none_of(axis_choices.begin(), axis_choices.begin() + d, [&](const auto& a) { return a.name == axis; }))
       throw t.error("periodic", fmt::format("'{}' is not an axis of a {}D case (expected x, y{})", axis, d, d == 3 ? ", z" : ""));
-  if (f.type == "file") {
+    f.periodic[static_cast<std::size_t>(t.choice_value("periodic", axis_choices, axis, axes))] = true;
+  }
+  if (f.type == FieldSource::file) {
     for (const char* key : {"flow", "period", "omega", "velocity", "alpha", "abc", "sample_shape", "lower", "upper", "center"})
       if (t.has(key)) throw t.error(key, "only for field.type = \"analytic\"");
     if (t.has("file") == t.has("files")) throw t.error("file", "give either 'file' or 'files' (a series of snapshots)");
@@ -101,10 +92,10 @@ void read_field(const TableReader& t, CaseConfig& c, const fs::path& base) {
     if ((f.pixel_size > 0) != (f.frame_interval > 0))
       throw t.error(f.pixel_size > 0 ? "frame_interval" : "pixel_size", "give both pixel_size and frame_interval");
     f.array = t.string("array", "U");
-    f.invalid = t.choice("invalid", {"error", "remove", "fill"}, "error");
+    f.invalid = t.choice("invalid", invalid_choices, InvalidNodes::error);
     // Noise and the projection change every node, holes included, which they would treat as
     // zero velocity: they need a field without holes.
-    if (f.invalid == "remove" && (f.noise > 0 || f.project))
+    if (f.invalid == InvalidNodes::remove && (f.noise > 0 || f.project))
       throw t.error(f.noise > 0 ? "noise" : "project",
                     "not with invalid = \"remove\": the field's holes have no velocity to perturb or project; "
                     "use invalid = \"fill\"");
@@ -118,42 +109,52 @@ void read_field(const TableReader& t, CaseConfig& c, const fs::path& base) {
                              "divergence-free already: give sample_shape (or use type = \"file\")");
   for (const char* key : {"file", "files", "times", "array", "invalid", "format", "resample_shape", "pixel_size", "frame_interval"})
     if (t.has(key)) throw t.error(key, "only for field.type = \"file\"");
-  f.flow = t.choice("flow", kFlows);
+  f.flow = t.choice("flow", flow_choices);
+  const std::string_view flow = choice_name(flow_choices, f.flow);
   const int fd = flow_dimension(f.flow);
   if (fd && fd != d)
-    throw t.error("flow", fmt::format("the {} flow is {}D but case.dimension is {}", f.flow, fd, d));
+    throw t.error("flow", fmt::format("the {} flow is {}D but case.dimension is {}", flow, fd, d));
   const auto n = static_cast<std::size_t>(d);
   f.lower = t.numbers("lower", n);
   f.upper = t.numbers("upper", n);
-  if (f.flow == "swirl" || f.flow == "deformation") {
-    f.period = t.positive("period");
-  } else if (f.flow == "rotation") {
-    f.omega = t.number("omega");
-    f.center = t.numbers("center", n, std::vector<double>(n, 0.0));
-  } else if (f.flow == "uniform") {
-    f.velocity = t.numbers("velocity", n);
-    if (f.velocity.empty()) throw t.error("velocity", "missing: expected the constant velocity");
-  } else if (f.flow == "expansion") {
-    f.alpha = t.number("alpha");
-    f.center = t.numbers("center", n, std::vector<double>(n, 0.0));
-  } else if (f.flow == "abc") {
-    const auto abc = t.numbers("abc", 3, {1, 1, 1});
-    f.abc = {abc[0], abc[1], abc[2]};
+  // Each flow's parameters; a parameter of another flow is an error.
+  std::vector<std::string> parameters;
+  switch (f.flow) {
+    case AnalyticFlow::swirl:
+    case AnalyticFlow::deformation:
+      f.period = t.positive("period");
+      parameters = {"period"};
+      break;
+    case AnalyticFlow::rotation:
+      f.omega = t.number("omega");
+      f.center = t.numbers("center", n, std::vector<double>(n, 0.0));
+      parameters = {"omega", "center"};
+      break;
+    case AnalyticFlow::uniform:
+      f.velocity = t.numbers("velocity", n);
+      if (f.velocity.empty()) throw t.error("velocity", "missing: expected the constant velocity");
+      parameters = {"velocity"};
+      break;
+    case AnalyticFlow::expansion:
+      f.alpha = t.number("alpha");
+      f.center = t.numbers("center", n, std::vector<double>(n, 0.0));
+      parameters = {"alpha", "center"};
+      break;
+    case AnalyticFlow::abc: {
+      const auto abc = t.numbers("abc", 3, {1, 1, 1});
+      f.abc = {abc[0], abc[1], abc[2]};
+      parameters = {"abc"};
+      break;
+    }
   }
-  for (const char* key : {"period", "omega", "velocity", "alpha", "abc", "center"}) {
-    const bool used = (std::string(key) == "period" && (f.flow == "swirl" || f.flow == "deformation")) ||
-                      (std::string(key) == "omega" && f.flow == "rotation") ||
-                      (std::string(key) == "center" && (f.flow == "rotation" || f.flow == "expansion")) ||
-                      (std::string(key) == "velocity" && f.flow == "uniform") ||
-                      (std::string(key) == "alpha" && f.flow == "expansion") ||
-                      (std::string(key) == "abc" && f.flow == "abc");
-    if (t.has(key) && !used) throw t.error(key, fmt::format("not a parameter of the {} flow", f.flow));
-  }
-  const bool has_default_domain = f.flow == "swirl" || f.flow == "deformation" || f.flow == "abc";
-  if (f.flow == "abc" && (!f.lower.empty() || !f.upper.empty()))
+  for (const char* key : {"period", "omega", "velocity", "alpha", "abc", "center"})
+    if (t.has(key) && std::find(parameters.begin(), parameters.end(), key) == parameters.end())
+      throw t.error(key, fmt::format("not a parameter of the {} flow", flow));
+  const bool has_default_domain = is_time_reversing(f.flow) || f.flow == AnalyticFlow::abc;
+  if (f.flow == AnalyticFlow::abc && (!f.lower.empty() || !f.upper.empty()))
     throw t.error("lower", "the abc flow's domain is fixed to [0, 2 pi]^3");
   if (!has_default_domain && (f.lower.empty() || f.upper.empty()))
-    throw t.error("lower", fmt::format("the {} flow needs its domain: 'lower' and 'upper'", f.flow));
+    throw t.error("lower", fmt::format("the {} flow needs its domain: 'lower' and 'upper'", flow));
   for (std::size_t a = 0; a < f.lower.size() && a < f.upper.size(); ++a)
     if (!(f.upper[a] > f.lower[a])) throw t.error("upper", "expected upper > lower on every axis");
   f.sample_shape = t.counts("sample_shape", n);
@@ -162,34 +163,37 @@ void read_field(const TableReader& t, CaseConfig& c, const fs::path& base) {
     throw t.error("sample_snapshots", "expected at least 1 snapshot");
   if (t.has("sample_snapshots") && f.sample_shape.empty())
     throw t.error("sample_snapshots", "only with sample_shape (the snapshots of a sampled flow)");
-  if (f.sample_snapshots == 1 && (f.flow == "swirl" || f.flow == "deformation"))
+  if (f.sample_snapshots == 1 && is_time_reversing(f.flow))
     throw t.error("sample_snapshots", "a time-dependent flow needs at least 2 snapshots");
 }
 
 void read_concentration(const TableReader& t, ConcentrationConfig& c, int d, const fs::path& base) {
-  const char* kinds[] = {"value", "profile", "expression", "file"};
+  const std::pair<const char*, ConcentrationKind> kinds[] = {{"value", ConcentrationKind::value},
+                                                              {"profile", ConcentrationKind::profile},
+                                                              {"expression", ConcentrationKind::expression},
+                                                              {"file", ConcentrationKind::file}};
   int given = 0;
-  for (const char* k : kinds)
-    if (t.has(k)) ++given, c.kind = k;
+  for (const auto& [key, kind] : kinds)
+    if (t.has(key)) ++given, c.kind = kind;
   if (given != 1)
     throw ConfigError(fmt::format("{}{}: expected exactly one of value, profile, expression, file", t.at_table(), t.label()));
   const auto n = static_cast<std::size_t>(d);
-  if (c.kind == "value") c.value = t.number("value");
-  if (c.kind == "profile") {
-    c.profile = t.choice("profile", {"gaussian", "cosine_bell", "sphere", "disc"});
-    if (c.profile == "disc") c.profile = "sphere";
+  if (c.kind == ConcentrationKind::value) c.value = t.number("value");
+  if (c.kind == ConcentrationKind::profile) {
+    c.profile = t.choice("profile", profile_choices);
     c.center = t.numbers("center", n);
     if (c.center.empty()) throw t.error("center", "missing: expected the profile's centre");
-    c.size = c.profile == "gaussian" ? t.positive("sigma") : t.positive("radius");
-    if (c.profile == "gaussian" && t.has("radius")) throw t.error("radius", "a gaussian profile takes 'sigma'");
-    if (c.profile != "gaussian" && t.has("sigma")) throw t.error("sigma", "this profile takes 'radius'");
+    const bool gaussian = c.profile == ProfileShape::gaussian;
+    c.size = gaussian ? t.positive("sigma") : t.positive("radius");
+    if (gaussian && t.has("radius")) throw t.error("radius", "a gaussian profile takes 'sigma'");
+    if (!gaussian && t.has("sigma")) throw t.error("sigma", "this profile takes 'radius'");
     c.amplitude = t.number("amplitude", 1.0);
   } else {
     for (const char* key : {"center", "sigma", "radius", "amplitude"})
       if (t.has(key)) throw t.error(key, "only with 'profile'");
   }
-  if (c.kind == "expression") c.expression = t.string("expression");
-  if (c.kind == "file") {
+  if (c.kind == ConcentrationKind::expression) c.expression = t.string("expression");
+  if (c.kind == ConcentrationKind::file) {
     c.file = resolve(base, t.string("file"));
     c.array = t.string("array", "c");
   } else if (t.has("array")) {
@@ -317,13 +321,14 @@ CaseConfig read_case_file(const std::string& path, const std::vector<std::string
       const TableReader t(*(*arr)[k].as_table(), path, fmt::format("inflow[{}]", k),
                           {"face", "shape", "center", "size", "radius", "concentration", "spacing"});
       InflowConfig in;
-      in.face = t.choice("face", std::vector<std::string>(kFaces.begin(), kFaces.begin() + 2 * c.dimension));
-      in.shape = t.choice("shape", {"face", "rectangle", "disc"}, "face");
+      in.face = t.choice("face", face_choices, std::nullopt, 2 * n);
+      in.shape = t.choice("shape", patch_shape_choices, PatchShape::face);
       in.center = t.numbers("center", n);
       in.size = t.numbers("size", n);
-      if (in.shape != "face" && in.center.empty()) throw t.error("center", "missing: expected the patch's centre");
-      if (in.shape == "rectangle" && in.size.empty()) throw t.error("size", "missing: expected the rectangle's side lengths");
-      if (in.shape == "disc") in.radius = t.positive("radius");
+      if (in.shape != PatchShape::face && in.center.empty()) throw t.error("center", "missing: expected the patch's centre");
+      if (in.shape == PatchShape::rectangle && in.size.empty())
+        throw t.error("size", "missing: expected the rectangle's side lengths");
+      if (in.shape == PatchShape::disc) in.radius = t.positive("radius");
       in.concentration = t.number("concentration");
       in.spacing = t.positive("spacing", c.seed.spacing > 0 ? std::optional<double>(c.seed.spacing) : std::nullopt);
       c.inflow.push_back(in);
@@ -331,17 +336,19 @@ CaseConfig read_case_file(const std::string& path, const std::vector<std::string
   }
   if (const toml::table* ambient = top.subtable("ambient")) {
     const TableReader t(*ambient, path, "ambient", {"faces", "concentration", "spacing"});
-    const std::vector<std::string> faces(kFaces.begin(), kFaces.begin() + 2 * c.dimension);
+    std::vector<std::string> faces;
+    for (std::size_t k = 0; k < 2 * n; ++k) faces.emplace_back(face_choices[k].name);
     if (!t.has("faces")) throw t.error("faces", fmt::format("missing: expected the faces to fill, some of: {}", detail::join(faces)));
-    c.ambient_faces = t.strings("faces");
-    if (c.ambient_faces.empty()) throw t.error("faces", fmt::format("expected at least one of: {}", detail::join(faces)));
-    for (std::size_t k = 0; k < c.ambient_faces.size(); ++k)
-      if (std::find(c.ambient_faces.begin(), c.ambient_faces.begin() + std::ptrdiff_t(k), c.ambient_faces[k]) !=
-          c.ambient_faces.begin() + std::ptrdiff_t(k))
-        throw t.error("faces", fmt::format("'{}' is listed twice", c.ambient_faces[k]));
-    for (const auto& face : c.ambient_faces)
-      if (std::find(kFaces.begin(), kFaces.begin() + 2 * c.dimension, face) == kFaces.begin() + 2 * c.dimension)
+    const std::vector<std::string> names = t.strings("faces");
+    if (names.empty()) throw t.error("faces", fmt::format("expected at least one of: {}", detail::join(faces)));
+    for (std::size_t k = 0; k < names.size(); ++k)
+      if (std::find(names.begin(), names.begin() + std::ptrdiff_t(k), names[k]) != names.begin() + std::ptrdiff_t(k))
+        throw t.error("faces", fmt::format("'{}' is listed twice", names[k]));
+    for (const auto& face : names) {
+      if (std::find(faces.begin(), faces.end(), face) == faces.end())
         throw t.error("faces", fmt::format("'{}' is not a face; expected some of: {}", face, detail::join(faces)));
+      c.ambient_faces.push_back(t.choice_value("faces", face_choices, face, 2 * n));
+    }
     c.ambient_concentration = t.number("concentration", 0.0);
     c.ambient_spacing = t.positive("spacing", c.seed.spacing > 0 ? std::optional<double>(c.seed.spacing) : std::nullopt);
   }
@@ -352,7 +359,7 @@ CaseConfig read_case_file(const std::string& path, const std::vector<std::string
   if (!time_table) throw ConfigError(path + ": missing table [time] (with 'dt' and 'end')");
   {
     const TableReader t(*time_table, path, "time", {"scheme", "start", "end", "dt", "sort_every"});
-    c.time.scheme = t.choice("scheme", {"euler", "rk2", "rk4"}, "rk4");
+    c.time.scheme = t.choice("scheme", time_scheme_choices, TimeScheme::rk4);
     c.time.start = t.number("start", 0.0);
     c.time.end = t.number("end");
     c.time.dt = t.positive("dt");
@@ -368,14 +375,17 @@ CaseConfig read_case_file(const std::string& path, const std::vector<std::string
   const toml::table empty;
   if (const toml::table* diffusion = top.subtable("diffusion")) {
     const TableReader t(*diffusion, path, "diffusion", {"method", "diffusivity", "seed", "epsilon"});
-    c.diffusion.method = t.choice("method", {"none", "random_walk", "pse"});
-    c.diffusion.diffusivity = c.diffusion.method == "none" ? t.number("diffusivity", 0.0) : t.positive("diffusivity");
+    c.diffusion.method = t.choice("method", diffusion_choices);
+    c.diffusion.diffusivity =
+        c.diffusion.method == DiffusionMethod::none ? t.number("diffusivity", 0.0) : t.positive("diffusivity");
     c.diffusion.seed = t.count("seed", 1);
     c.diffusion.epsilon = t.positive("epsilon", 1.5);
     // With method = "none" the other keys are kept but unused, so that diffusion can be
     // switched off (e.g. with --set diffusion.method=none) without editing them out.
-    if (t.has("seed") && c.diffusion.method == "pse") throw t.error("seed", "only with method = \"random_walk\"");
-    if (t.has("epsilon") && c.diffusion.method == "random_walk") throw t.error("epsilon", "only with method = \"pse\"");
+    if (t.has("seed") && c.diffusion.method == DiffusionMethod::pse)
+      throw t.error("seed", "only with method = \"random_walk\"");
+    if (t.has("epsilon") && c.diffusion.method == DiffusionMethod::random_walk)
+      throw t.error("epsilon", "only with method = \"pse\"");
   }
   if (const toml::table* remesh = top.subtable("remesh")) {
     const TableReader t(*remesh, path, "remesh", {"every", "spacing"});
@@ -388,14 +398,14 @@ CaseConfig read_case_file(const std::string& path, const std::vector<std::string
     const TableReader t(rec ? *rec : empty, path, "reconstruction",
                         {"method", "relax_factor", "kernel", "epsilon", "rsf_floor", "volumes", "shape", "lower", "upper", "probes"});
     auto& r = c.reconstruction;
-    r.method = t.choice("method", {"plain", "rsf", "relax", "rsf+relax"}, "plain");
+    r.method = t.choice("method", method_choices, Method::plain);
     r.relax_factor = t.number("relax_factor", 1.0);
     if (!(r.relax_factor >= 0 && r.relax_factor <= 1)) throw t.error("relax_factor", "expected a number in [0, 1]");
-    r.kernel = t.choice("kernel", {"m4", "wendland_c2", "wendland_c4", "gaussian", "m4prime"}, "m4");
+    r.kernel = t.choice("kernel", kernel_choices, KernelType::m4);
     r.epsilon = t.positive("epsilon", 1.5);
     r.rsf_floor = t.positive("rsf_floor", 0.05);
-    r.volumes = t.choice("volumes", {"particle", "kernel"}, "particle");
-    if (r.volumes == "kernel" && r.method != "rsf" && r.method != "rsf+relax")
+    r.volumes = t.choice("volumes", volume_source_choices, VolumeSource::particle);
+    if (r.volumes == VolumeSource::kernel && !uses_rsf(r.method))
       throw t.error("volumes", "kernel volumes are for the rsf methods (method = \"rsf\" or \"rsf+relax\")");
     r.shape = t.counts("shape", n);
     r.lower = t.numbers("lower", n);

@@ -9,8 +9,8 @@
 #include <fmt/ranges.h>
 #include <nlohmann/json.hpp>
 
-#include "partrans/core/diagnostics.hpp"
-#include "partrans/core/grid_field.hpp"
+#include "partrans/core/field/diagnostics.hpp"
+#include "partrans/core/field/grid_field.hpp"
 #include "partrans/io/vtk_writer.hpp"
 
 namespace partrans::app {

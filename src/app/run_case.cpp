@@ -19,16 +19,16 @@
 #include <omp.h>
 
 #include "expression.hpp"
-#include "partrans/core/analytic_flows.hpp"
-#include "partrans/core/grid_field.hpp"
-#include "partrans/core/diagnostics.hpp"
-#include "partrans/core/invalid_data.hpp"
-#include "partrans/core/perturbations.hpp"
-#include "partrans/core/profiles.hpp"
-#include "partrans/core/projection.hpp"
-#include "partrans/core/steady_reference.hpp"
-#include "partrans/core/time_average.hpp"
-#include "partrans/core/transport.hpp"
+#include "partrans/core/verify/analytic_flows.hpp"
+#include "partrans/core/field/grid_field.hpp"
+#include "partrans/core/field/diagnostics.hpp"
+#include "partrans/core/field/invalid_data.hpp"
+#include "partrans/core/verify/perturbations.hpp"
+#include "partrans/core/sources/profiles.hpp"
+#include "partrans/core/correct/projection.hpp"
+#include "partrans/core/verify/steady_reference.hpp"
+#include "partrans/core/reconstruct/time_average.hpp"
+#include "partrans/core/integrate/transport.hpp"
 #include "partrans/io/atomic_file.hpp"
 #include "partrans/io/units.hpp"
 #include "partrans/io/velocity_reader.hpp"
@@ -65,7 +65,7 @@ std::string box_text(const Box<D>& b) {
 template <int D>
 std::array<bool, D> periodic_axes(const FieldConfig& f) {
   std::array<bool, D> p{};
-  for (const auto& name : f.periodic) p[name == "x" ? 0 : name == "y" ? 1 : 2] = true;
+  for (int a = 0; a < D; ++a) p[a] = f.periodic[a];
   return p;
 }
 
@@ -77,20 +77,25 @@ std::unique_ptr<VelocityField<D>> make_analytic(const CaseConfig& c) {
   const Box<D> box = has_box ? make_box<D>(f.lower, f.upper) : Box<D>{};
   const auto periodic = periodic_axes<D>(f);
   const bool any_periodic = std::any_of(periodic.begin(), periodic.end(), [](bool b) { return b; });
-  if (any_periodic && f.flow != "uniform" && f.flow != "abc")
-    throw ConfigError(fmt::format("{}: field.periodic: the {} flow is not periodic (only uniform; abc always is)", c.file, f.flow));
-  if (f.flow == "uniform") return std::make_unique<UniformFlow<D>>(box, make_vec<D>(f.velocity), periodic);
-  if (f.flow == "expansion") return std::make_unique<LinearExpansion<D>>(box, make_vec<D>(f.center), f.alpha);
-  if constexpr (D == 2) {
-    if (f.flow == "rotation") return std::make_unique<SolidBodyRotation<2>>(box, make_vec<2>(f.center), f.omega);
-    if (f.flow == "swirl") return has_box ? std::make_unique<Swirl>(f.period, box) : std::make_unique<Swirl>(f.period);
-  } else {
-    if (f.flow == "rotation") return std::make_unique<SolidBodyRotation<3>>(box, make_vec<3>(f.center), f.omega);
-    if (f.flow == "deformation")
-      return has_box ? std::make_unique<Deformation3D>(f.period, box) : std::make_unique<Deformation3D>(f.period);
-    if (f.flow == "abc") return std::make_unique<ABCFlow>(f.abc[0], f.abc[1], f.abc[2]);
+  const std::string_view name = choice_name(flow_choices, f.flow);
+  if (any_periodic && f.flow != AnalyticFlow::uniform && f.flow != AnalyticFlow::abc)
+    throw ConfigError(fmt::format("{}: field.periodic: the {} flow is not periodic (only uniform; abc always is)", c.file, name));
+  switch (f.flow) {
+    case AnalyticFlow::uniform: return std::make_unique<UniformFlow<D>>(box, make_vec<D>(f.velocity), periodic);
+    case AnalyticFlow::expansion: return std::make_unique<LinearExpansion<D>>(box, make_vec<D>(f.center), f.alpha);
+    case AnalyticFlow::rotation: return std::make_unique<SolidBodyRotation<D>>(box, make_vec<D>(f.center), f.omega);
+    case AnalyticFlow::swirl:
+      if constexpr (D == 2) return has_box ? std::make_unique<Swirl>(f.period, box) : std::make_unique<Swirl>(f.period);
+      break;
+    case AnalyticFlow::deformation:
+      if constexpr (D == 3)
+        return has_box ? std::make_unique<Deformation3D>(f.period, box) : std::make_unique<Deformation3D>(f.period);
+      break;
+    case AnalyticFlow::abc:
+      if constexpr (D == 3) return std::make_unique<ABCFlow>(f.abc[0], f.abc[1], f.abc[2]);
+      break;
   }
-  throw ConfigError(fmt::format("{}: field.flow: '{}' is not available in {}D", c.file, f.flow, D));
+  throw ConfigError(fmt::format("{}: field.flow: '{}' is not available in {}D", c.file, name, D));
 }
 
 /// The field particles move in and the fields it is built from (a perturbation borrows its
@@ -187,7 +192,7 @@ std::unique_ptr<VelocityField<D>> read_field_files(const CaseConfig& c, Interpol
   std::vector<Snapshot> snaps;
   for (std::size_t k = 0; k < data.size(); ++k) {
     auto& snap = data[k];
-    if (f.invalid == "error" && snap.invalid.total() > 0) {
+    if (f.invalid == InvalidNodes::error && snap.invalid.total() > 0) {
       if (snap.invalid.total() == snap.invalid.non_finite)  // names the first node, as for any NaN
         GridVelocityField<D>(snap.grid, {Snapshot{0, snap.values}}, order, {}, snap.source);
       throw InputError(fmt::format(
@@ -201,21 +206,21 @@ std::unique_ptr<VelocityField<D>> read_field_files(const CaseConfig& c, Interpol
     snaps.push_back({times[k], std::move(snap.values)});
   }
   const std::string origin = f.files.size() == 1 ? data.front().source : f.files[0] + " ...";
-  if (f.invalid == "fill" && std::count(valid.begin(), valid.end(), 0) > 0) {
+  if (f.invalid == InvalidNodes::fill && std::count(valid.begin(), valid.end(), 0) > 0) {
     fill_invalid<D>(grid, snaps, valid, origin);
     valid.clear();
   }
   return std::make_unique<GridVelocityField<D>>(grid, std::move(snaps), order, periodic_axes<D>(f), origin,
-                                                f.invalid == "remove" ? valid : ValidityMask{});
+                                                f.invalid == InvalidNodes::remove ? valid : ValidityMask{});
 }
 
 template <int D>
 FieldStack<D> make_field(const CaseConfig& c) {
   const FieldConfig& f = c.field;
-  const Interpolation order = f.interpolation == "cubic" ? Interpolation::cubic : Interpolation::linear;
+  const Interpolation order = f.interpolation;
   FieldStack<D> stack;
-  stack.layers.push_back(f.type == "file" ? read_field_files<D>(c, order) : make_analytic<D>(c));
-  const bool reversing = f.flow == "swirl" || f.flow == "deformation";
+  stack.layers.push_back(f.type == FieldSource::file ? read_field_files<D>(c, order) : make_analytic<D>(c));
+  const bool reversing = f.type == FieldSource::analytic && is_time_reversing(f.flow);
   if (f.gradient_amplitude != 0) {
     // Follows the reversal of the time-reversing flows, so that the error reverses with them.
     std::function<double(double)> g = [](double) { return 1.0; };
@@ -251,7 +256,7 @@ FieldStack<D> make_field(const CaseConfig& c) {
       throw ConfigError(fmt::format("{}: field.project: {}", c.file, e.what()));
     }
   }
-  if (f.precision == "float32") {
+  if (f.precision == Precision::float32) {
     // Last, so that noise and projection work on the double values; the stored values are
     // rounded once, the interpolation itself stays in double.
     const auto* g = stack.gridded();
@@ -287,17 +292,16 @@ ScalarFunction<D> gridded_scalar(io::GridData<D> data, std::string origin) {
 template <int D>
 ScalarFunction<D> make_concentration(const CaseConfig& c) {
   const ConcentrationConfig& k = c.seed.concentration;
-  if (k.kind == "value") return [v = k.value](const Vec<D>&) { return v; };
-  if (k.kind == "profile") {
+  if (k.kind == ConcentrationKind::value) return [v = k.value](const Vec<D>&) { return v; };
+  if (k.kind == ConcentrationKind::profile) {
     Profile<D> p;
-    p.shape = k.profile == "gaussian" ? ProfileShape::gaussian
-              : k.profile == "cosine_bell" ? ProfileShape::cosine_bell : ProfileShape::sphere;
+    p.shape = k.profile;
     p.center = make_vec<D>(k.center);
     p.size = k.size;
     p.amplitude = k.amplitude;
     return p;
   }
-  if (k.kind == "expression") {
+  if (k.kind == ConcentrationKind::expression) {
     auto e = std::make_shared<Expression>(k.expression, c.file + ": seed.concentration.expression");
     return [e](const Vec<D>& x) { return (*e)(x); };
   }
@@ -327,10 +331,10 @@ void require_lattice_size(const Box<D>& box, double spacing, const std::string& 
 }
 
 template <int D>
-InflowPatch<D> make_patch(const std::string& face, double spacing, double concentration) {
+InflowPatch<D> make_patch(Face face, double spacing, double concentration) {
   InflowPatch<D> p;
-  p.axis = face[0] - 'x';
-  p.upper_side = face.substr(1) == "max";
+  p.axis = face.axis;
+  p.upper_side = face.upper;
   p.spacing = spacing;
   p.concentration = concentration;
   return p;
@@ -384,8 +388,9 @@ RunSummary run(const CaseConfig& c, const RunOptions& options) {
     const InflowConfig& in = c.inflow[k];
     auto p = make_patch<D>(in.face, in.spacing, in.concentration);
     if (periodic[p.axis])
-      throw ConfigError(fmt::format("{}: inflow[{}].face: {} is on the periodic axis {}", c.file, k, in.face, axis_name(p.axis)));
-    p.shape = in.shape == "disc" ? PatchShape::disc : in.shape == "rectangle" ? PatchShape::rectangle : PatchShape::face;
+      throw ConfigError(fmt::format("{}: inflow[{}].face: {} is on the periodic axis {}", c.file, k,
+                                    choice_name(face_choices, in.face), axis_name(p.axis)));
+    p.shape = in.shape;
     p.center = make_vec<D>(in.center);
     p.size = make_vec<D>(in.size);
     p.radius = in.radius;
@@ -394,9 +399,10 @@ RunSummary run(const CaseConfig& c, const RunOptions& options) {
   }
   for (const auto& face : c.ambient_faces) {
     auto p = make_patch<D>(face, c.ambient_spacing, c.ambient_concentration);
-    p.label = "ambient.faces: " + face;
+    const std::string_view name = choice_name(face_choices, face);
+    p.label = fmt::format("ambient.faces: {}", name);
     if (periodic[p.axis])
-      throw ConfigError(fmt::format("{}: ambient.faces: {} is on the periodic axis {}", c.file, face, axis_name(p.axis)));
+      throw ConfigError(fmt::format("{}: ambient.faces: {} is on the periodic axis {}", c.file, name, axis_name(p.axis)));
     patches.push_back(p);
     if (spacing <= 0) spacing = c.ambient_spacing;
   }
@@ -410,10 +416,9 @@ RunSummary run(const CaseConfig& c, const RunOptions& options) {
   }
 
   TransportOptions topt;
-  topt.scheme = c.time.scheme == "euler" ? TimeScheme::euler : c.time.scheme == "rk2" ? TimeScheme::rk2 : TimeScheme::rk4;
+  topt.scheme = c.time.scheme;
   const auto& rc = c.reconstruction;
-  topt.method = rc.method == "rsf" ? Method::rsf : rc.method == "relax" ? Method::relax
-                : rc.method == "rsf+relax" ? Method::rsf_relax : Method::plain;
+  topt.method = rc.method;
   topt.relax_factor = rc.relax_factor;
   if (c.time.sort_every) {
     // Bins of the particle spacing: a few particles per bin, neighbours in memory.
@@ -425,8 +430,8 @@ RunSummary run(const CaseConfig& c, const RunOptions& options) {
     topt.remesh_spacing = c.remesh.spacing;
     require_lattice_size(domain, c.remesh.spacing, c.file + ": remesh.spacing", "lattice nodes over the domain");
   }
-  if (c.diffusion.method != "none") {
-    topt.diffusion = c.diffusion.method == "pse" ? DiffusionMethod::pse : DiffusionMethod::random_walk;
+  if (c.diffusion.method != DiffusionMethod::none) {
+    topt.diffusion = c.diffusion.method;
     topt.diffusivity = c.diffusion.diffusivity;
     topt.diffusion_seed = c.diffusion.seed;
     topt.pse_epsilon = c.diffusion.epsilon * spacing;
@@ -434,11 +439,10 @@ RunSummary run(const CaseConfig& c, const RunOptions& options) {
 
   ReconstructionOptions ropt;
   ropt.method = topt.method;
-  ropt.kernel = rc.kernel == "wendland_c2" ? KernelType::wendland_c2 : rc.kernel == "wendland_c4" ? KernelType::wendland_c4
-                : rc.kernel == "gaussian" ? KernelType::gaussian : rc.kernel == "m4prime" ? KernelType::m4prime : KernelType::m4;
+  ropt.kernel = rc.kernel;
   ropt.epsilon = rc.epsilon * spacing;
   ropt.rsf_floor = rc.rsf_floor;
-  ropt.volumes = rc.volumes == "kernel" ? VolumeSource::kernel : VolumeSource::particle;
+  ropt.volumes = rc.volumes;
   for (int a = 0; a < D; ++a) ropt.periodic[a] = periodic[a], ropt.period[a] = domain.extent(a);
   ReconstructionOptions average_ropt = ropt;
   average_ropt.density = false;  // the average is of the concentration alone

@@ -2,14 +2,17 @@
 // Checked access to one TOML table of a case file: every key must be one of the table's
 // valid keys, every value of the expected type; errors name the file, line and key.
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <optional>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 #include <fmt/format.h>
 #include <toml++/toml.h>
 
+#include "partrans/core/choice.hpp"
 #include "partrans/core/error.hpp"
 
 namespace partrans::app::detail {
@@ -106,7 +109,28 @@ public:
     if (!n->is_string()) throw wrong_type(*n, key, "a string");
     return *n->value<std::string>();
   }
-  /// A string that must be one of `choices`.
+  /// The value a choice table names: a name outside the table is an error naming the key
+  /// and the valid names, never a default. `count` limits the table to its first entries
+  /// (the faces of a 2D case).
+  template <class T, std::size_t N>
+  T choice(const char* key, const std::array<Choice<T>, N>& table,
+           std::type_identity_t<std::optional<T>> fallback = std::nullopt, std::size_t count = N) const {
+    const toml::node* n = table_.get(key);
+    if (!n && fallback) return *fallback;
+    return choice_value(key, table, string(key), count);
+  }
+  /// The same for a name taken from an array of strings (`what` names it in messages).
+  template <class T, std::size_t N>
+  T choice_value(const char* key, const std::array<Choice<T>, N>& table, const std::string& name,
+                 std::size_t count = N) const {
+    for (std::size_t i = 0; i < count && i < N; ++i)
+      if (table[i].name == name) return table[i].value;
+    std::vector<std::string> names;
+    for (std::size_t i = 0; i < count && i < N; ++i) names.emplace_back(table[i].name);
+    throw ConfigError(fmt::format("{}{}: '{}' is not one of: {}", where(key), key_label(key), name, join(names)));
+  }
+  /// A string that must be one of `choices` (a list known only at run time: the formats of
+  /// the reader registry).
   std::string choice(const char* key, const std::vector<std::string>& choices,
                      std::optional<std::string> fallback = std::nullopt) const {
     const std::string v = string(key, fallback);

@@ -19,15 +19,15 @@
 #include <fmt/format.h>
 #include <omp.h>
 
-#include "partrans/core/analytic_flows.hpp"
-#include "partrans/core/diagnostics.hpp"
-#include "partrans/core/error_norms.hpp"
-#include "partrans/core/grid_field.hpp"
-#include "partrans/core/perturbations.hpp"
-#include "partrans/core/profiles.hpp"
-#include "partrans/core/projection.hpp"
-#include "partrans/core/reference.hpp"
-#include "partrans/core/transport.hpp"
+#include "partrans/core/verify/analytic_flows.hpp"
+#include "partrans/core/field/diagnostics.hpp"
+#include "partrans/core/verify/error_norms.hpp"
+#include "partrans/core/field/grid_field.hpp"
+#include "partrans/core/verify/perturbations.hpp"
+#include "partrans/core/sources/profiles.hpp"
+#include "partrans/core/correct/projection.hpp"
+#include "partrans/core/verify/reference.hpp"
+#include "partrans/core/integrate/transport.hpp"
 #include "partrans/io/atomic_file.hpp"
 #include "partrans/io/vtk_writer.hpp"
 

@@ -1,5 +1,5 @@
 # partrans_projection: Helmholtz-Hodge projection of gridded velocity fields onto discretely
-# divergence-free ones (include/partrans/core/projection.hpp). FFTW stays private: the header
+# divergence-free ones (include/partrans/core/correct/projection.hpp). FFTW stays private: the header
 # names only partrans and standard types.
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(FFTW3 REQUIRED IMPORTED_TARGET fftw3)

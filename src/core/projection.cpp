@@ -1,6 +1,6 @@
 // Projection onto discretely divergence-free fields (projection.hpp has the operators and
 // why Div(u − Grad φ) vanishes). Pointwise kernels first, then the drivers; FFTW only here.
-#include "partrans/core/projection.hpp"
+#include "partrans/core/correct/projection.hpp"
 
 #include <fftw3.h>
 

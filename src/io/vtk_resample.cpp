@@ -27,7 +27,7 @@
 
 #include "detail/vtk_messages.hpp"
 #include "partrans/core/error.hpp"
-#include "partrans/core/grid.hpp"
+#include "partrans/core/grid/grid.hpp"
 
 namespace partrans::io::detail {
 

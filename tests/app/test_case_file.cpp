@@ -9,6 +9,12 @@
 #include "partrans/core/error.hpp"
 
 using partrans::ConfigError;
+using partrans::DiffusionMethod;
+using partrans::KernelType;
+using partrans::Method;
+using partrans::ProfileShape;
+using partrans::TimeScheme;
+using partrans::app::AnalyticFlow;
 using partrans::app::read_case_file;
 using partrans::testing::replace;
 using partrans::testing::small_swirl_case;
@@ -35,14 +41,14 @@ TEST(CaseFile, ReadsTheValidCase) {
   TempDir dir;
   const auto c = read_case_file(dir.file("case.toml", small_swirl_case()));
   EXPECT_EQ(c.dimension, 2);
-  EXPECT_EQ(c.field.flow, "swirl");
+  EXPECT_EQ(c.field.flow, AnalyticFlow::swirl);
   EXPECT_DOUBLE_EQ(c.field.period, 1.5);
   EXPECT_DOUBLE_EQ(c.seed.spacing, 0.025);
-  EXPECT_EQ(c.seed.concentration.profile, "cosine_bell");
-  EXPECT_EQ(c.reconstruction.method, "rsf");
-  EXPECT_EQ(c.reconstruction.kernel, "m4");  // default
+  EXPECT_EQ(c.seed.concentration.profile, ProfileShape::cosine_bell);
+  EXPECT_EQ(c.reconstruction.method, Method::rsf);
+  EXPECT_EQ(c.reconstruction.kernel, KernelType::m4);  // default
   EXPECT_DOUBLE_EQ(c.reconstruction.epsilon, 1.5);
-  EXPECT_EQ(c.time.scheme, "rk4");
+  EXPECT_EQ(c.time.scheme, TimeScheme::rk4);
   EXPECT_EQ(c.output.every, 5u);
 }
 
@@ -213,9 +219,9 @@ TEST(CaseFile, CommandLineSettingsReplaceAndAddKeys) {
   const auto c = read_case_file(path, {"reconstruction.method=rsf+relax", "reconstruction.epsilon=2",
                                        "diffusion.method=\"random_walk\"", "diffusion.diffusivity=1e-4",
                                        "output.particles=false"});
-  EXPECT_EQ(c.reconstruction.method, "rsf+relax");  // a bare word is a string
+  EXPECT_EQ(c.reconstruction.method, Method::rsf_relax);  // a bare word is a string
   EXPECT_DOUBLE_EQ(c.reconstruction.epsilon, 2.0);
-  EXPECT_EQ(c.diffusion.method, "random_walk");     // a table the file did not have
+  EXPECT_EQ(c.diffusion.method, DiffusionMethod::random_walk);    // a table the file did not have
   EXPECT_DOUBLE_EQ(c.diffusion.diffusivity, 1e-4);
   EXPECT_FALSE(c.output.particles);
 }

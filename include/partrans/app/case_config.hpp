@@ -1,19 +1,104 @@
 #pragma once
-// A case as read from its TOML file: plain values, checked for type, range and unknown keys,
-// not yet turned into fields and particles (run_case.hpp does that). Vectors hold one entry
-// per dimension. docs/case-file.md documents every key.
+// A case as read from its TOML file: typed values, checked for type, range and unknown keys,
+// not yet turned into fields and particles (run_case.hpp does that). Every choice is an enum
+// parsed once from its table (choice.hpp): the core's tables for the kernels, schemes and
+// methods, and the tables below for the choices only a case file makes. Vectors hold one
+// entry per dimension. docs/case-file.md documents every key.
 #include <array>
 #include <cstddef>
 #include <cstdint>
 #include <string>
 #include <vector>
 
+#include "partrans/core/choice.hpp"
+#include "partrans/core/diffusion/diffusion.hpp"
+#include "partrans/core/grid/interpolation.hpp"
+#include "partrans/core/integrate/integrator.hpp"
+#include "partrans/core/kernels/kernels.hpp"
+#include "partrans/core/reconstruct/reconstruction.hpp"
+#include "partrans/core/sources/inflow.hpp"
+#include "partrans/core/sources/profiles.hpp"
+
 namespace partrans::app {
 
+/// field.type
+enum class FieldSource { analytic, file };
+inline constexpr std::array<Choice<FieldSource>, 3> field_source_choices = {{
+    {"analytic", FieldSource::analytic, "a flow with a formula (field.flow)"},
+    {"file", FieldSource::file, "velocity files of any format partrans reads (field.file or field.files)"},
+    {"vtk", FieldSource::file, "the same as file (its older name)"},
+}};
+
+/// field.flow: the analytic flows (analytic_flows.hpp).
+enum class AnalyticFlow { rotation, uniform, expansion, swirl, deformation, abc };
+inline constexpr std::array<Choice<AnalyticFlow>, 6> flow_choices = {{
+    {"rotation", AnalyticFlow::rotation, "solid-body rotation about center at omega"},
+    {"uniform", AnalyticFlow::uniform, "a constant velocity"},
+    {"expansion", AnalyticFlow::expansion, "u = alpha (x - center): uniformly divergent"},
+    {"swirl", AnalyticFlow::swirl, "LeVeque's time-reversing swirl on [0, 1]^2 (2D)"},
+    {"deformation", AnalyticFlow::deformation, "Enright's time-reversing deformation on [0, 1]^3 (3D)"},
+    {"abc", AnalyticFlow::abc, "the Arnold-Beltrami-Childress flow on [0, 2 pi]^3 (3D, periodic)"},
+}};
+/// The dimension a flow exists in, or 0 when it exists in 2D and 3D.
+constexpr int flow_dimension(AnalyticFlow flow) {
+  switch (flow) {
+    case AnalyticFlow::swirl: return 2;
+    case AnalyticFlow::deformation:
+    case AnalyticFlow::abc: return 3;
+    case AnalyticFlow::rotation:
+    case AnalyticFlow::uniform:
+    case AnalyticFlow::expansion: return 0;
+  }
+  return 0;
+}
+/// The flows that reverse at t = period / 2 and return their tracer at t = period.
+constexpr bool is_time_reversing(AnalyticFlow flow) {
+  return flow == AnalyticFlow::swirl || flow == AnalyticFlow::deformation;
+}
+
+/// field.precision: how a gridded field's values are stored.
+enum class Precision { float64, float32 };
+inline constexpr std::array<Choice<Precision>, 2> precision_choices = {{
+    {"float64", Precision::float64, "double precision"},
+    {"float32", Precision::float32, "single precision storage, half the memory; interpolation in double"},
+}};
+
+/// field.invalid: what to do with nodes that hold no data.
+enum class InvalidNodes { error, remove, fill };
+inline constexpr std::array<Choice<InvalidNodes>, 3> invalid_choices = {{
+    {"error", InvalidNodes::error, "refuse the field, naming the file"},
+    {"remove", InvalidNodes::remove, "particles that reach a hole are removed and booked as no data"},
+    {"fill", InvalidNodes::fill, "holes filled from their neighbours"},
+}};
+
+/// A face of the domain: an axis and its lower or upper end.
+struct Face {
+  int axis = 0;
+  bool upper = false;
+  friend constexpr bool operator==(const Face&, const Face&) = default;
+};
+/// In 2D the first four.
+inline constexpr std::array<Choice<Face>, 6> face_choices = {{
+    {"xmin", {0, false}, "x = lower"},
+    {"xmax", {0, true}, "x = upper"},
+    {"ymin", {1, false}, "y = lower"},
+    {"ymax", {1, true}, "y = upper"},
+    {"zmin", {2, false}, "z = lower (3D)"},
+    {"zmax", {2, true}, "z = upper (3D)"},
+}};
+inline constexpr std::array<Choice<int>, 3> axis_choices = {{
+    {"x", 0, "first axis"},
+    {"y", 1, "second axis"},
+    {"z", 2, "third axis (3D)"},
+}};
+
+/// [seed.concentration]: which of its keys gives the concentration.
+enum class ConcentrationKind { value, profile, expression, file };
+
 struct FieldConfig {
-  std::string type = "analytic";  ///< analytic | file ("vtk" is the same as "file")
+  FieldSource type = FieldSource::analytic;
   // analytic
-  std::string flow;               ///< rotation | uniform | expansion | swirl | deformation | abc
+  AnalyticFlow flow = AnalyticFlow::rotation;
   std::vector<double> lower, upper;  ///< domain (defaults per flow)
   double period = 0;              ///< T of swirl and deformation
   std::vector<double> center;     ///< rotation and expansion centre
@@ -31,11 +116,11 @@ struct FieldConfig {
   double pixel_size = 0;           ///< length of a pixel, in case.length_unit (PIV in px)
   double frame_interval = 0;       ///< time between PIV frames, in case.time_unit
   std::string array = "U";
-  std::string invalid = "error";  ///< nodes without data: error | remove | fill
+  InvalidNodes invalid = InvalidNodes::error;
   // both
-  std::string interpolation = "linear";  ///< linear | cubic (gridded fields)
-  std::string precision = "float64";     ///< float64 | float32: storage of a gridded field's values
-  std::vector<std::string> periodic;     ///< axis names
+  Interpolation interpolation = Interpolation::linear;  ///< gridded fields
+  Precision precision = Precision::float64;
+  std::array<bool, 3> periodic{};        ///< by axis (the first `dimension` used)
   // divergence errors added on purpose, and the projection (applied in this order)
   double gradient_amplitude = 0;  ///< a of u + a g(t) grad(phi)
   int gradient_mode = 1;          ///< m of phi
@@ -46,7 +131,7 @@ struct FieldConfig {
 };
 
 struct DiffusionConfig {
-  std::string method = "none";  ///< none | random_walk | pse
+  DiffusionMethod method = DiffusionMethod::none;
   double diffusivity = 0;       ///< D (length^2 per time)
   std::uint64_t seed = 1;       ///< random walk
   double epsilon = 1.5;         ///< PSE kernel width over the particle spacing
@@ -58,9 +143,9 @@ struct RemeshConfig {
 };
 
 struct ConcentrationConfig {
-  std::string kind;  ///< value | profile | expression | file
+  ConcentrationKind kind = ConcentrationKind::value;
   double value = 0;
-  std::string profile;  ///< gaussian | cosine_bell | sphere
+  ProfileShape profile = ProfileShape::gaussian;
   std::vector<double> center;
   double size = 0;      ///< sigma or radius
   double amplitude = 1;
@@ -77,8 +162,8 @@ struct SeedConfig {
 };
 
 struct InflowConfig {
-  std::string face;   ///< xmin | xmax | ymin | ymax | zmin | zmax
-  std::string shape = "face";  ///< face | rectangle | disc
+  Face face;
+  PatchShape shape = PatchShape::face;
   std::vector<double> center, size;
   double radius = 0;
   double concentration = 0;
@@ -86,18 +171,18 @@ struct InflowConfig {
 };
 
 struct TimeConfig {
-  std::string scheme = "rk4";
+  TimeScheme scheme = TimeScheme::rk4;
   double start = 0, end = 0, dt = 0;
   std::size_t sort_every = 0;  ///< steps between sorts of the particles by cell (0: never)
 };
 
 struct ReconstructionConfig {
-  std::string method = "plain";
+  Method method = Method::plain;
   double relax_factor = 1;
-  std::string kernel = "m4";
+  KernelType kernel = KernelType::m4;
   double epsilon = 1.5;          ///< smoothing length over the particle spacing
   double rsf_floor = 0.05;
-  std::string volumes = "particle";  ///< rsf denominator volumes: particle | kernel
+  VolumeSource volumes = VolumeSource::particle;  ///< rsf denominator volumes
   std::vector<std::size_t> shape;  ///< output grid nodes (default from the spacing)
   std::vector<double> lower, upper;
   std::vector<std::vector<double>> probes;
@@ -133,7 +218,7 @@ struct CaseConfig {
   FieldConfig field;
   SeedConfig seed;
   std::vector<InflowConfig> inflow;
-  std::vector<std::string> ambient_faces;
+  std::vector<Face> ambient_faces;
   double ambient_concentration = 0;
   double ambient_spacing = 0;
   TimeConfig time;

@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-#include "partrans/core/grid.hpp"
+#include "partrans/core/grid/grid.hpp"
 
 namespace partrans::io {
 

@@ -11,7 +11,7 @@
 #include <utility>
 #include <vector>
 
-#include "partrans/core/grid.hpp"
+#include "partrans/core/grid/grid.hpp"
 
 namespace partrans::io {
 

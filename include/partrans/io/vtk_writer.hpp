@@ -10,8 +10,8 @@
 #include <utility>
 #include <vector>
 
-#include "partrans/core/grid.hpp"
-#include "partrans/core/particles.hpp"
+#include "partrans/core/grid/grid.hpp"
+#include "partrans/core/particles/particles.hpp"
 
 namespace partrans::io {
 
