@@ -3,6 +3,11 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <map>
+#include <string>
+#include <vector>
 
 #include "case_text.hpp"
 #include "partrans/app/case_config.hpp"
@@ -242,4 +247,145 @@ TEST(CaseFile, CommandLineSettingsAreCheckedLikeTheFile) {
   EXPECT_THAT(message("reconstruction"), HasSubstr("--set reconstruction: expected KEY=VALUE"));
   EXPECT_THAT(message("time.dt.x=1"), HasSubstr("'dt' is not a table"));
   EXPECT_THAT(message("time..dt=1"), HasSubstr("empty part"));
+}
+
+namespace {
+
+/// Every name of `table` set through `--set key=name` on the small swirl case reads as its
+/// value (`member` picks it from the CaseConfig), and a name outside the table is refused
+/// with the key and exactly the table's names.
+template <class T, std::size_t N, class Member>
+void expect_every_choice_reads(const std::array<partrans::Choice<T>, N>& table, const std::string& key,
+                               Member member, const std::vector<std::string>& extra = {}) {
+  TempDir dir;
+  const auto path = dir.file("case.toml", small_swirl_case());
+  for (const auto& choice : table) {
+    SCOPED_TRACE(key + "=" + std::string(choice.name));
+    std::vector<std::string> settings = extra;
+    settings.push_back(key + "=\"" + std::string(choice.name) + "\"");
+    const auto c = read_case_file(path, settings);
+    EXPECT_TRUE(member(c) == choice.value);
+  }
+  std::vector<std::string> settings = extra;
+  settings.push_back(key + "=\"not-a-choice\"");
+  try {
+    read_case_file(path, settings);
+    ADD_FAILURE() << key << ": a name outside the table was accepted";
+  } catch (const ConfigError& e) {
+    EXPECT_THAT(e.what(), HasSubstr(key + ": 'not-a-choice' is not one of: " + partrans::choice_names(table)));
+  }
+}
+
+}  // namespace
+
+TEST(CaseFile, EveryNameOfEveryChoiceTableReadsAsItsValue) {
+  using partrans::app::CaseConfig;
+  using namespace partrans::app;
+  expect_every_choice_reads(partrans::kernel_choices, "reconstruction.kernel",
+                            [](const CaseConfig& c) { return c.reconstruction.kernel; });
+  expect_every_choice_reads(partrans::method_choices, "reconstruction.method",
+                            [](const CaseConfig& c) { return c.reconstruction.method; });
+  expect_every_choice_reads(partrans::time_scheme_choices, "time.scheme", [](const CaseConfig& c) { return c.time.scheme; });
+  expect_every_choice_reads(partrans::interpolation_choices, "field.interpolation",
+                            [](const CaseConfig& c) { return c.field.interpolation; });
+  expect_every_choice_reads(precision_choices, "field.precision", [](const CaseConfig& c) { return c.field.precision; });
+  expect_every_choice_reads(partrans::diffusion_choices, "diffusion.method",
+                            [](const CaseConfig& c) { return c.diffusion.method; }, {"diffusion.diffusivity=1e-4"});
+  {  // the gaussian takes sigma, the others the case's radius
+    TempDir dir;
+    const auto path = dir.file("case.toml", replace(small_swirl_case(), "radius = 0.15", "sigma = 0.15"));
+    EXPECT_EQ(read_case_file(path, {"seed.concentration.profile=gaussian"}).seed.concentration.profile,
+              partrans::ProfileShape::gaussian);
+    const auto others = dir.file("others.toml", small_swirl_case());
+    for (const auto& choice : partrans::profile_choices)
+      if (choice.value != partrans::ProfileShape::gaussian)
+        EXPECT_EQ(read_case_file(others, {"seed.concentration.profile=" + std::string(choice.name)}).seed.concentration.profile,
+                  choice.value);
+    EXPECT_THAT(error_of(replace(small_swirl_case(), "\"cosine_bell\"", "\"bump\"")),
+                HasSubstr("seed.concentration.profile: 'bump' is not one of: " + partrans::choice_names(partrans::profile_choices)));
+  }
+  // The rsf volumes only with an rsf method (the case's is rsf).
+  expect_every_choice_reads(partrans::volume_source_choices, "reconstruction.volumes",
+                            [](const CaseConfig& c) { return c.reconstruction.volumes; });
+}
+
+TEST(CaseFile, EveryFlowAndFieldSourceNameReads) {
+  using namespace partrans::app;
+  TempDir dir;
+  // Each flow with the parameters it needs, in its dimension.
+  const std::map<AnalyticFlow, std::string> fields = {
+      {AnalyticFlow::rotation, "flow = \"rotation\"\nomega = 1\nlower = [0, 0]\nupper = [1, 1]"},
+      {AnalyticFlow::uniform, "flow = \"uniform\"\nvelocity = [1, 0]\nlower = [0, 0]\nupper = [1, 1]"},
+      {AnalyticFlow::expansion, "flow = \"expansion\"\nalpha = 0.1\nlower = [0, 0]\nupper = [1, 1]"},
+      {AnalyticFlow::swirl, "flow = \"swirl\"\nperiod = 1.5"},
+      {AnalyticFlow::deformation, "flow = \"deformation\"\nperiod = 3"},
+      {AnalyticFlow::abc, "flow = \"abc\""}};
+  ASSERT_EQ(fields.size(), flow_choices.size());
+  for (const auto& choice : flow_choices) {
+    SCOPED_TRACE(std::string(choice.name));
+    const int d = flow_dimension(choice.value) ? flow_dimension(choice.value) : 2;
+    std::string text = "[case]\ndimension = " + std::to_string(d) + "\n[field]\ntype = \"analytic\"\n" +
+                       fields.at(choice.value) +
+                       "\n[seed]\nspacing = 0.5\n[seed.concentration]\nvalue = 1\n[time]\ndt = 0.1\nend = 1\n";
+    const auto c = read_case_file(dir.file("flow.toml", text));
+    EXPECT_EQ(c.field.flow, choice.value);
+    EXPECT_EQ(c.field.type, FieldSource::analytic);
+  }
+  EXPECT_THAT(error_of(replace(small_swirl_case(), "flow = \"swirl\"", "flow = \"vortex\"")),
+              HasSubstr("field.flow: 'vortex' is not one of: " + partrans::choice_names(flow_choices)));
+}
+
+TEST(CaseFile, EveryFaceAndPatchShapeNameReads) {
+  using namespace partrans::app;
+  TempDir dir;
+  for (std::size_t k = 0; k < face_choices.size(); ++k) {
+    const auto& face = face_choices[k];
+    SCOPED_TRACE(std::string(face.name));
+    const bool in_2d = face.value.axis < 2;
+    const std::string dims = in_2d ? "2" : "3";
+    const std::string box = in_2d ? "lower = [0, 0]\nupper = [1, 1]\nvelocity = [1, 1]"
+                                  : "lower = [0, 0, 0]\nupper = [1, 1, 1]\nvelocity = [1, 1, 1]";
+    for (const auto& shape : partrans::patch_shape_choices) {
+      const std::string point = in_2d ? "[0.5, 0.5]" : "[0.5, 0.5, 0.5]";
+      const std::string extra = shape.value == partrans::PatchShape::rectangle ? "center = " + point + "\nsize = " + point
+                                : shape.value == partrans::PatchShape::disc     ? "center = " + point + "\nradius = 0.2"
+                                                                                : "";
+      const std::string text = "[case]\ndimension = " + dims + "\n[field]\ntype = \"analytic\"\nflow = \"uniform\"\n" + box +
+                               "\n[[inflow]]\nface = \"" + std::string(face.name) + "\"\nshape = \"" +
+                               std::string(shape.name) + "\"\n" + extra +
+                               "\nconcentration = 1\nspacing = 0.1\n[ambient]\nfaces = [\"" + std::string(face.name) +
+                               "\"]\nspacing = 0.1\n[time]\ndt = 0.1\nend = 1\n[reconstruction]\nshape = " +
+                               (in_2d ? "[5, 5]" : "[5, 5, 5]") + "\n";
+      const auto c = read_case_file(dir.file("faces.toml", text));
+      ASSERT_EQ(c.inflow.size(), 1u);
+      EXPECT_EQ(c.inflow[0].face, face.value);
+      EXPECT_EQ(c.inflow[0].shape, shape.value);
+      ASSERT_EQ(c.ambient_faces.size(), 1u);
+      EXPECT_EQ(c.ambient_faces[0], face.value);
+    }
+  }
+}
+
+TEST(CaseFile, EveryChoiceNameIsDocumented) {
+  // docs/case-file.md is the user's reference: each name a table accepts appears in it.
+  std::ifstream in(std::string(PARTRANS_SOURCE_DIR) + "/docs/case-file.md");
+  ASSERT_TRUE(in) << "docs/case-file.md not found";
+  const std::string doc((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  auto expect_documented = [&](const auto& table) {
+    for (const auto& c : table) EXPECT_NE(doc.find(std::string(c.name)), std::string::npos) << c.name;
+  };
+  using namespace partrans::app;
+  expect_documented(partrans::kernel_choices);
+  expect_documented(partrans::method_choices);
+  expect_documented(partrans::time_scheme_choices);
+  expect_documented(partrans::interpolation_choices);
+  expect_documented(partrans::diffusion_choices);
+  expect_documented(partrans::volume_source_choices);
+  expect_documented(partrans::profile_choices);
+  expect_documented(partrans::patch_shape_choices);
+  expect_documented(field_source_choices);
+  expect_documented(flow_choices);
+  expect_documented(precision_choices);
+  expect_documented(invalid_choices);
+  expect_documented(face_choices);
 }

@@ -1,4 +1,5 @@
 # One test executable per core header.
+partrans_test(test_choice LIBS partrans_core)
 partrans_test(test_kernels SOURCE kernels/test_kernels.cpp LIBS partrans_core)
 partrans_test(test_grid SOURCE grid/test_grid.cpp LIBS partrans_core GTest::gmock)
 partrans_test(test_interpolation SOURCE grid/test_interpolation.cpp LIBS partrans_core)
