@@ -6,7 +6,7 @@ JOBS ?= $(shell nproc)
 PRESET ?= release
 BUILD_DIR := $(if $(filter release,$(PRESET)),build,build-$(PRESET))
 
-.PHONY: all deps configure build test demo bench clean
+.PHONY: all deps configure build test demo bench format-check clean
 
 all: build
 
@@ -30,6 +30,13 @@ demo: build
 # docs/performance.md (bench/run_bench.py; about 8 minutes on 2 cores, best on an idle machine).
 bench: build
 	@/usr/bin/python3 bench/run_bench.py --build-dir $(BUILD_DIR)
+
+# clang-format --dry-run --Werror (style: .clang-format) on the files listed in
+# .clang-format-files, those already in that style; FORMAT_FILES="a.cpp b.hpp" checks others
+# (docs/contributing.md). Reformats nothing.
+FORMAT_FILES ?= $(shell grep -v '^\#' .clang-format-files)
+format-check:
+	@clang-format --dry-run --Werror $(FORMAT_FILES) && echo "format-check: $(words $(FORMAT_FILES)) files in the style of .clang-format"
 
 clean:
 	rm -rf build build-dev build-asan

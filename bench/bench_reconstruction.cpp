@@ -92,7 +92,7 @@ void run(benchmark::State& state, Method method, KernelType kernel) {
   omp_set_num_threads(static_cast<int>(state.range(2)));
   const auto& particles = lattice(per_axis);
   const Grid<3> grid = Grid<3>::uniform(box, {nodes, nodes, nodes});
-  ReconstructionOptions opt;
+  ReconstructionOptions<3> opt;
   opt.method = method;
   opt.kernel = kernel;
   opt.epsilon = eps_over_h * box.extent(0) / double(per_axis);

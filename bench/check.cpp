@@ -67,7 +67,7 @@ int reconstruct_grid(std::size_t per_axis, std::size_t nodes, const std::string&
   const Box<3> box = abc.domain();
   const auto particles = lattice(per_axis, box);
   const Grid<3> grid = Grid<3>::uniform(box, {nodes, nodes, nodes});
-  ReconstructionOptions opt;
+  ReconstructionOptions<3> opt;
   // Names from the core's tables: a name not in them is refused, never taken as a default.
   const auto m = find_choice(method_choices, method);
   const auto k = find_choice(kernel_choices, kernel);

@@ -64,7 +64,7 @@ int main(int argc, char** argv) {
   for (std::size_t s = 0; s < steps; ++s) rk4.step(field, particles, 1e-3 * double(s), 1e-3);
   peaks.emplace_back("steps", peak_rss_bytes());
 
-  ReconstructionOptions opt;
+  ReconstructionOptions<3> opt;
   opt.epsilon = 1.5 * h;
   opt.periodic = {true, true, true};
   opt.period = {box.extent(0), box.extent(1), box.extent(2)};

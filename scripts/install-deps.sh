@@ -5,6 +5,7 @@ set -euo pipefail
 
 packages=(
   build-essential cmake ninja-build pkg-config
+  clang-format           # make format-check (docs/contributing.md)
   libvtk9-dev            # VTK readers and writers (.vti, .vtr, .vtp)
   libtomlplusplus-dev    # case files
   libcli11-dev           # command line

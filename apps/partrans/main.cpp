@@ -1,6 +1,13 @@
-// The partrans command line.
-//   partrans run CASE.toml [--output DIR] [--threads N]
-// Exit status: 0 on success, 2 on bad input (case file, data files, options), 1 otherwise.
+// The partrans command line, three subcommands over the application layer (src/app/):
+//   partrans run CASE.toml [--output DIR] [--set KEY=VALUE ...] [--threads N]
+//                                        a case file to its outputs (run_case.hpp)
+//   partrans verify [--quick] [--out DIR] [--no-plots] [--threads N]
+//                                        the accuracy benchmark against exact solutions (verify.hpp)
+//   partrans inspect FILE... [--array NAME] [--json] [...]
+//                                        what velocity files hold and how divergent they are (inspect.hpp)
+// Exit status: 0 on success, 2 on bad input (case file, data files, options) or out of
+// memory, 130 when interrupted (SIGINT, SIGTERM: the files written so far are complete),
+// 1 otherwise.
 #include <csignal>
 #include <cstdio>
 #include <exception>

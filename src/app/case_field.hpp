@@ -15,7 +15,9 @@
 
 #include "case_geometry.hpp"
 #include "partrans/app/case_config.hpp"
+#if PARTRANS_HAVE_PROJECTION  // partrans_projection is built with FFTW (PARTRANS_WITH_FFTW)
 #include "partrans/core/correct/projection.hpp"
+#endif
 #include "partrans/core/field/grid_field.hpp"
 #include "partrans/core/field/invalid_data.hpp"
 #include "partrans/core/verify/analytic_flows.hpp"
@@ -64,18 +66,6 @@ struct FieldStack {
   const GridVelocityField<D>* gridded() const { return dynamic_cast<const GridVelocityField<D>*>(layers.back().get()); }
 };
 
-/// Seconds in one `unit` of time ("s", "ms", "min", "h", or "seconds since ..." as CF
-/// writes it); 0 when it is not understood.
-double seconds_per(std::string unit) {
-  if (const auto sp = unit.find(' '); sp != std::string::npos) unit = unit.substr(0, sp);
-  if (unit == "s" || unit == "sec" || unit == "second" || unit == "seconds") return 1;
-  if (unit == "ms" || unit == "millisecond" || unit == "milliseconds") return 1e-3;
-  if (unit == "us" || unit == "microsecond" || unit == "microseconds") return 1e-6;
-  if (unit == "min" || unit == "minute" || unit == "minutes") return 60;
-  if (unit == "h" || unit == "hour" || unit == "hours") return 3600;
-  return 0;
-}
-
 /// Velocity from files of any format io::read_velocity_file reads, in the case's units.
 /// Nodes without data (the file's status or mask, fill values, NaN, outside a resampled
 /// mesh) in any snapshot: an error naming the file ("error"), holes that remove the
@@ -88,6 +78,7 @@ std::unique_ptr<VelocityField<D>> read_field_files(const CaseConfig& c, Interpol
   ro.format = f.format;
   ro.array = f.array;
   ro.resample_shape = f.resample_shape;
+  ro.piv.davis_zero_is_invalid = f.davis_zero_is_invalid;
   std::optional<io::PixelCalibration> calibration;
   if (f.pixel_size > 0) {
     if (c.length_unit.empty())
@@ -95,14 +86,16 @@ std::unique_ptr<VelocityField<D>> read_field_files(const CaseConfig& c, Interpol
                                     "pixel_size and frame_interval",
                                     c.file));
     calibration = io::PixelCalibration{f.pixel_size * io::length_scale(c.length_unit),
-                                       f.frame_interval * seconds_per(c.time_unit)};
+                                       f.frame_interval * io::time_scale(c.time_unit)};
   }
   std::vector<io::VectorFieldData<D>> data;
   for (const auto& file : f.files) {
-    const int d = io::velocity_file_dimension(file, ro);
-    if (d != D)
-      throw InputError(fmt::format("{}: the field is {}D but the case {} has case.dimension = {}", file, d, c.file, D));
-    for (auto& snap : io::read_velocity_file<D>(file, ro)) {
+    // One read per file, in the dimension it holds.
+    io::VelocitySnapshots read = io::read_velocity_file_any(file, ro);
+    if (read.dimension != D)
+      throw InputError(fmt::format("{}: the field is {}D but the case {} has case.dimension = {}", file, read.dimension,
+                                   c.file, D));
+    for (auto& snap : read.get<D>()) {
       if (!c.length_unit.empty()) {
         if (snap.length_unit.empty() || snap.velocity_unit.empty())
           throw InputError(fmt::format("{}: the file does not state its units, so it cannot be converted to the case's "
@@ -131,13 +124,24 @@ std::unique_ptr<VelocityField<D>> read_field_files(const CaseConfig& c, Interpol
       times = {c.time.start};
     } else {
       for (const auto& snap : data) {
-        const double scale = seconds_per(snap.time_unit);
-        const double to_case = c.time_unit.empty() ? 1.0 : seconds_per(c.time_unit);
-        if (!snap.time || (!snap.time_unit.empty() && (scale == 0 || to_case == 0)))
-          throw ConfigError(fmt::format("{}: field.times: {} has no time the case can use; give field.times (one per "
-                                        "snapshot, {} in all)",
-                                        c.file, snap.source, data.size()));
-        times.push_back(snap.time_unit.empty() ? *snap.time : *snap.time * scale / to_case);
+        const auto no_time = [&] {
+          return ConfigError(fmt::format("{}: field.times: {} has no time the case can use; give field.times (one "
+                                         "per snapshot, {} in all)",
+                                         c.file, snap.source, data.size()));
+        };
+        if (!snap.time) throw no_time();
+        if (snap.time_unit.empty()) {
+          times.push_back(*snap.time);
+          continue;
+        }
+        double scale = 0, to_case = 1;
+        try {  // the one table of time units (units.hpp)
+          scale = io::time_scale(snap.time_unit);
+          if (!c.time_unit.empty()) to_case = io::time_scale(c.time_unit);
+        } catch (const ConfigError&) {
+          throw no_time();
+        }
+        times.push_back(*snap.time * scale / to_case);
       }
     }
   }
@@ -206,11 +210,17 @@ FieldStack<D> make_field(const CaseConfig& c) {
         g->grid(), std::move(snaps), order, g->periodic(), fmt::format("{} + {:g} noise", g->origin(), f.noise)));
   }
   if (f.project) {
+#if PARTRANS_HAVE_PROJECTION
     try {
       stack.layers.push_back(std::make_unique<GridVelocityField<D>>(project<D>(*stack.gridded())));
     } catch (const ConfigError& e) {
       throw ConfigError(fmt::format("{}: field.project: {}", c.file, e.what()));
     }
+#else
+    throw ConfigError(fmt::format("{}: field.project: this partrans was built without the projection "
+                                  "(PARTRANS_WITH_FFTW=OFF); build it with FFTW to project fields",
+                                  c.file));
+#endif
   }
   if (f.precision == Precision::float32) {
     // Last, so that noise and projection work on the double values; the stored values are

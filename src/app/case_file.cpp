@@ -92,6 +92,7 @@ void read_field(const TableReader& t, CaseConfig& c, const fs::path& base) {
     if ((f.pixel_size > 0) != (f.frame_interval > 0))
       throw t.error(f.pixel_size > 0 ? "frame_interval" : "pixel_size", "give both pixel_size and frame_interval");
     f.array = t.string("array", "U");
+    f.davis_zero_is_invalid = t.boolean("davis_zero_is_invalid", true);
     f.invalid = t.choice("invalid", invalid_choices, InvalidNodes::error);
     // Noise and the projection change every node, holes included, which they would treat as
     // zero velocity: they need a field without holes.
@@ -107,7 +108,8 @@ void read_field(const TableReader& t, CaseConfig& c, const fs::path& base) {
   if (f.project && !gridded)
     throw t.error("project", "the projection works on a gridded field, and an analytic flow is exactly "
                              "divergence-free already: give sample_shape (or use type = \"file\")");
-  for (const char* key : {"file", "files", "times", "array", "invalid", "format", "resample_shape", "pixel_size", "frame_interval"})
+  for (const char* key : {"file", "files", "times", "array", "invalid", "format", "resample_shape", "pixel_size", "frame_interval",
+                          "davis_zero_is_invalid"})
     if (t.has(key)) throw t.error(key, "only for field.type = \"file\"");
   f.flow = t.choice("flow", flow_choices);
   const std::string_view flow = choice_name(flow_choices, f.flow);
@@ -272,11 +274,13 @@ CaseConfig read_case_file(const std::string& path, const std::vector<std::string
       } catch (const ConfigError& e) {
         throw t.error("length_unit", e.what());
       }
-      try {
-        (void)io::velocity_scale(c.length_unit + "/" + c.time_unit);
-      } catch (const ConfigError&) {
-        throw t.error("time_unit", fmt::format("'{}' is not a time unit; expected one of s, ms, us, ns, min, h", c.time_unit));
-      }
+      // io::time_units() is the one table of time units (io::time_scale, the velocities'
+      // denominators): a case's unit is one of it, without an epoch and not a PIV frame.
+      const std::optional<io::TimeUnitSpelling> unit = io::find_time_unit(c.time_unit);
+      if (!unit || unit->frame)
+        throw t.error("time_unit", fmt::format("'{}' is not a time unit{}; expected one of {}", c.time_unit,
+                                               unit ? " of a case (frames are a PIV file's unit)" : "",
+                                               io::time_units_text(false)));
     }
     c.name = t.string("name", fs::path(path).stem().string());
     const std::size_t d = t.count("dimension");
@@ -292,6 +296,7 @@ CaseConfig read_case_file(const std::string& path, const std::vector<std::string
                          {"type", "flow", "lower", "upper", "period", "omega", "center", "velocity", "alpha", "abc",
                           "sample_shape", "sample_snapshots", "file", "files", "times", "array", "interpolation", "precision",
                           "periodic", "invalid", "format", "resample_shape", "pixel_size", "frame_interval",
+                          "davis_zero_is_invalid",
                           "gradient_amplitude", "gradient_mode", "noise", "noise_seed", "noise_window",
                           "project"}),
              c, base);

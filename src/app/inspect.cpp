@@ -20,11 +20,11 @@ using nlohmann::json;
 
 json number_or_null(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
 
-/// Reads one file and reports on it. For the first file, `write_later` receives the writing
-/// of the --write-divergence file, done once every file has been read.
+/// Reports on the snapshots read from one file. For the first file, `write_later` receives the
+/// writing of the --write-divergence file, done once every file has been read.
 template <int D>
-json inspect_file(const std::string& path, const InspectOptions& options, std::function<void()>* write_later) {
-  const auto snapshots = io::read_velocity_file<D>(path, options.read);
+json inspect_file(const std::string& path, const std::vector<io::VectorFieldData<D>>& snapshots,
+                  const InspectOptions& options, std::function<void()>* write_later) {
   const auto& s0 = snapshots.front();
   const Grid<D>& grid = s0.grid;
   json j;
@@ -151,8 +151,9 @@ std::string run_inspect(const InspectOptions& options) {
   for (std::size_t k = 0; k < options.files.size(); ++k) {
     const auto& path = options.files[k];
     auto* later = k == 0 ? &write_divergence : nullptr;
-    const int d = io::velocity_file_dimension(path, options.read);
-    all.push_back(d == 2 ? inspect_file<2>(path, options, later) : inspect_file<3>(path, options, later));
+    const io::VelocitySnapshots read = io::read_velocity_file_any(path, options.read);  // one read
+    all.push_back(read.dimension == 2 ? inspect_file<2>(path, read.in_2d, options, later)
+                                      : inspect_file<3>(path, read.in_3d, options, later));
   }
   if (write_divergence) write_divergence();
   std::string out;

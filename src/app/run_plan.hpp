@@ -23,8 +23,8 @@ namespace partrans::app {
 template <int D>
 struct RunPlan {
   TransportOptions transport;
-  ReconstructionOptions reconstruction;
-  ReconstructionOptions average;  ///< the time average's: the concentration alone
+  ReconstructionOptions<D> reconstruction;
+  ReconstructionOptions<D> average;  ///< the time average's: the concentration alone
   Grid<D> out_grid;
   std::vector<Vec<D>> probes;
   DivergenceStats divergence;     ///< of the field over the output box, at the start
@@ -62,14 +62,14 @@ RunPlan<D> plan_run(const CaseConfig& c, const VelocityField<D>& field, double s
     topt.pse_epsilon = c.diffusion.epsilon * spacing;
   }
 
-  ReconstructionOptions ropt;
+  ReconstructionOptions<D> ropt;
   ropt.method = topt.method;
   ropt.kernel = rc.kernel;
   ropt.epsilon = rc.epsilon * spacing;
   ropt.rsf_floor = rc.rsf_floor;
   ropt.volumes = rc.volumes;
   for (int a = 0; a < D; ++a) ropt.periodic[a] = periodic[a], ropt.period[a] = domain.extent(a);
-  ReconstructionOptions average_ropt = ropt;
+  ReconstructionOptions<D> average_ropt = ropt;
   average_ropt.density = false;  // the average is of the concentration alone
 
   const Box<D> out_box = rc.lower.empty() ? domain : make_box<D>(rc.lower, rc.upper);

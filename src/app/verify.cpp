@@ -7,14 +7,22 @@
 #include "partrans/app/verify.hpp"
 
 #include <algorithm>
+#include <cerrno>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <functional>
 #include <map>
 #include <memory>
 #include <numbers>
+#include <string>
+#include <vector>
+
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include <fmt/format.h>
 #include <omp.h>
@@ -25,15 +33,28 @@
 #include "partrans/core/field/grid_field.hpp"
 #include "partrans/core/verify/perturbations.hpp"
 #include "partrans/core/sources/profiles.hpp"
+#if PARTRANS_HAVE_PROJECTION  // partrans_projection is built with FFTW (PARTRANS_WITH_FFTW)
 #include "partrans/core/correct/projection.hpp"
+#endif
 #include "partrans/core/verify/reference.hpp"
 #include "partrans/core/integrate/transport.hpp"
 #include "partrans/io/atomic_file.hpp"
 #include "partrans/io/vtk_writer.hpp"
 
-#ifndef PARTRANS_SOURCE_DIR
-#define PARTRANS_SOURCE_DIR ""
+// Where the plotting script and Python are (src/app/CMakeLists.txt): the scripts folder
+// relative to the executable's folder once installed, the source tree's scripts folder for a
+// program of the build tree, and the interpreter found at configure time.
+#ifndef PARTRANS_SCRIPTS_FROM_BIN
+#define PARTRANS_SCRIPTS_FROM_BIN "../share/partrans/scripts"
 #endif
+#ifndef PARTRANS_BUILD_SCRIPTS_DIR
+#define PARTRANS_BUILD_SCRIPTS_DIR ""
+#endif
+#ifndef PARTRANS_PYTHON
+#define PARTRANS_PYTHON "/usr/bin/python3"
+#endif
+
+extern char** environ;
 
 namespace partrans::app {
 namespace {
@@ -127,9 +148,11 @@ public:
       const VelocityField<D>& moving = field ? *field : *exact_;
       const double h_out = grid_.axis(0).spacing();
       const double div_rel = divergence_stats<D>(moving, HaltonTargets<D>{grid_.bounds()}, 0.0, h_out).relative_rms;
-      const auto* gridded = dynamic_cast<const GridVelocityField<D>*>(field.get());
+      [[maybe_unused]] const auto* gridded = dynamic_cast<const GridVelocityField<D>*>(field.get());
       std::unique_ptr<GridVelocityField<D>> projected;
+#if PARTRANS_HAVE_PROJECTION
       if (gridded) projected = std::make_unique<GridVelocityField<D>>(project<D>(*gridded));
+#endif
       for (std::size_t n : spec_.resolutions) run_resolution(moving, projected.get(), p, div_rel, n);
     }
   }
@@ -196,7 +219,7 @@ private:
                               const Perturbation& p, double div_rel, std::size_t n, double h, double t,
                               double transport_seconds) {
     const auto t0 = Clock::now();
-    ReconstructionOptions ropt;
+    ReconstructionOptions<D> ropt;
     ropt.method = method;
     ropt.kernel = KernelType::m4;
     ropt.epsilon = 1.5 * h;
@@ -345,6 +368,48 @@ CaseSpec<3> deformation_case(bool) {
   return s;
 }
 
+/// The folder of the running executable (/proc/self/exe); empty when it cannot be read.
+fs::path executable_folder() {
+  std::error_code ec;
+  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
+  return ec ? fs::path() : exe.parent_path();
+}
+
+/// plot_accuracy.py: the installed one (share/partrans/scripts beside the executable's bin
+/// folder), else the source tree's.
+fs::path plot_script() {
+  const fs::path bin = executable_folder();
+  if (!bin.empty()) {
+    const fs::path installed = (bin / PARTRANS_SCRIPTS_FROM_BIN / "plot_accuracy.py").lexically_normal();
+    std::error_code ec;
+    if (fs::is_regular_file(installed, ec)) return installed;
+  }
+  return fs::path(PARTRANS_BUILD_SCRIPTS_DIR) / "plot_accuracy.py";
+}
+
+/// The Python interpreter: $PARTRANS_PYTHON when set, else the one found at configure time.
+std::string python_interpreter() {
+  const char* env = std::getenv("PARTRANS_PYTHON");
+  return env && *env ? std::string(env) : std::string(PARTRANS_PYTHON);
+}
+
+/// Runs args[0] (a path, or a name looked up on PATH) with the arguments args, no shell
+/// between, with this process's environment, standard output and error; waits for it.
+/// Returns its exit status, or -1 when it could not be started or did not exit normally.
+int run_program(const std::vector<std::string>& args) {
+  std::vector<char*> argv;
+  for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+  argv.push_back(nullptr);
+  std::fflush(stdout);
+  std::fflush(stderr);
+  pid_t pid = 0;
+  if (posix_spawnp(&pid, argv[0], nullptr, nullptr, argv.data(), environ) != 0) return -1;
+  int status = 0;
+  while (waitpid(pid, &status, 0) < 0)
+    if (errno != EINTR) return -1;
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
 }  // namespace
 
 std::size_t run_verify(const VerifyOptions& options) {
@@ -384,14 +449,21 @@ std::size_t run_verify(const VerifyOptions& options) {
   io::write_text_atomically((out / "accuracy.csv").string(), csv);
   io::write_text_atomically((out / "summary.md").string(), summary_markdown(rows));
 
-  const std::string script = std::string(PARTRANS_SOURCE_DIR) + "/scripts/plot_accuracy.py";
   if (options.plots) {
-    if (fs::exists(script) && fs::exists("/usr/bin/python3")) {
-      const std::string cmd = fmt::format("/usr/bin/python3 '{}' --out '{}'", script, out.string());
-      if (std::system(cmd.c_str()) != 0)
-        fmt::print(stderr, "partrans verify: the plotting script failed ({}); accuracy.csv is complete\n", cmd);
-    } else {
+    const std::string script = plot_script().string();
+    const std::string python = python_interpreter();
+    if (!fs::is_regular_file(script, ec)) {
       fmt::print(stderr, "partrans verify: {} not found; accuracy.csv is complete, plot it with that script\n", script);
+    } else if (python.empty() || (python.find('/') != std::string::npos && !fs::exists(python, ec))) {
+      fmt::print(stderr,
+                 "partrans verify: no Python interpreter{} (set PARTRANS_PYTHON); accuracy.csv is complete, plot it "
+                 "with {}\n",
+                 python.empty() ? "" : " at " + python, script);
+    } else {
+      const std::vector<std::string> args = {python, script, "--out", out.string()};
+      if (run_program(args) != 0)
+        fmt::print(stderr, "partrans verify: the plotting script failed ({} {} --out {}); accuracy.csv is complete\n",
+                   python, script, out.string());
     }
   }
   if (!options.quiet)

@@ -11,7 +11,10 @@
 
 #include <fmt/format.h>
 
+#include "detail/file_checks.hpp"
+#include "detail/metadata.hpp"
 #include "detail/netcdf_call.hpp"
+#include "detail/read_counts.hpp"
 #include "partrans/core/error.hpp"
 #include "partrans/io/atomic_file.hpp"
 
@@ -427,21 +430,36 @@ std::array<std::optional<NcVariable>, 4> find_all(const Catalogue& cat, const Ne
 
 }  // namespace
 
-int netcdf_dimension(const std::string& path, const NetcdfVariables& vars) {
-  NetcdfFile file = NetcdfFile::open(path);
-  const Catalogue cat(file);
+namespace {
+
+int dimension_of(const Catalogue& cat, const NetcdfVariables& vars) {
   const auto z = find_coordinate(cat, 'Z', coordinate_lookup('Z', vars));
-  if (!z || coordinate_length(file, *z) <= 1) return 2;
+  if (!z || coordinate_length(cat.file(), *z) <= 1) return 2;
   return find_velocity(cat, 2, velocity_lookup(2, vars)) ? 3 : 2;
 }
 
+/// Everything about a file's field but its velocities' values: coordinates, velocity
+/// variables and their layout, units, times and the grid.
 template <int D>
-std::vector<VectorFieldData<D>> read_netcdf(const std::string& path, const NetcdfVariables& vars) {
-  NetcdfFile file = NetcdfFile::open(path);
-  const Catalogue cat(file);
-  const auto found = find_all(cat, vars);
-
+struct Prepared {
   std::array<Coordinate, 3> coord;
+  std::array<NcVariable, D> velocity;
+  Layout layout;
+  std::array<Packing, D> packing;
+  std::string length_unit, velocity_unit, time_unit;
+  std::vector<std::optional<double>> times;
+  Grid<D> grid;
+  std::array<bool, D> reversed{};
+};
+
+template <int D>
+Prepared<D> prepare(const Catalogue& cat, const NetcdfVariables& vars) {
+  const NetcdfFile& file = cat.file();
+  const std::string& path = cat.path();
+  const auto found = find_all(cat, vars);
+  Prepared<D> p;
+  auto& coord = p.coord;
+  detail::count_read(detail::ReadKind::geometry);  // the coordinate and time variables
   for (int a = 0; a < D; ++a) {
     const auto lookup = coordinate_lookup(axis_letters[a], vars);
     const auto& v = found[static_cast<std::size_t>(a)];
@@ -457,61 +475,144 @@ std::vector<VectorFieldData<D>> read_netcdf(const std::string& path, const Netcd
                      fmt::format("{}: the coordinate variables share a dimension; expected one each", path));
   }
 
-  std::array<NcVariable, D> velocity;
   for (int c = 0; c < D; ++c) {
     const auto lookup = velocity_lookup(c, vars);
     auto v = find_velocity(cat, c, lookup);
     if (!v) missing(cat, lookup);
     require_numeric(cat, *v, lookup.role);
-    velocity[static_cast<std::size_t>(c)] = *v;
+    p.velocity[static_cast<std::size_t>(c)] = *v;
   }
-  const Layout layout = velocity_layout<D>(cat, velocity, coord, D == 2 ? found[2] : std::nullopt, found[3], vars);
+  p.layout = velocity_layout<D>(cat, p.velocity, coord, D == 2 ? found[2] : std::nullopt, found[3], vars);
 
   std::vector<std::pair<std::string, std::string>> axis_units, velocity_units;
-  for (int a = 0; a < D; ++a) axis_units.emplace_back(coord[static_cast<std::size_t>(a)].variable.name, coord[static_cast<std::size_t>(a)].units);
-  std::array<Packing, D> packing;
+  for (int a = 0; a < D; ++a)
+    axis_units.emplace_back(coord[static_cast<std::size_t>(a)].variable.name, coord[static_cast<std::size_t>(a)].units);
   for (int c = 0; c < D; ++c) {
-    const auto& v = velocity[static_cast<std::size_t>(c)];
+    const auto& v = p.velocity[static_cast<std::size_t>(c)];
     velocity_units.emplace_back(v.name, file.text_attribute(v, "units").value_or(""));
-    packing[static_cast<std::size_t>(c)] = packing_of(file, v);
+    p.packing[static_cast<std::size_t>(c)] = packing_of(file, v);
   }
-  const std::string length_unit = common_units(cat, axis_units, "coordinate");
-  const std::string velocity_unit = common_units(cat, velocity_units, "velocity");
-  const auto times = read_times(cat, found[3], layout);
-  const std::string time_unit = times[0] ? file.text_attribute(*found[3], "units").value_or("") : std::string();
+  p.length_unit = common_units(cat, axis_units, "coordinate");
+  p.velocity_unit = common_units(cat, velocity_units, "velocity");
+  p.times = read_times(cat, found[3], p.layout);
+  p.time_unit = p.times[0] ? file.text_attribute(*found[3], "units").value_or("") : std::string();
 
   std::array<Axis, D> axes;
-  std::array<bool, D> reversed{};
   for (int a = 0; a < D; ++a) {
     axes[a] = Axis::from_nodes(coord[static_cast<std::size_t>(a)].values);
-    reversed[a] = coord[static_cast<std::size_t>(a)].reversed;
+    p.reversed[a] = coord[static_cast<std::size_t>(a)].reversed;
   }
-  const Grid<D> grid(std::move(axes));
-  const std::vector<std::size_t> order = node_order<D>(grid, reversed);
+  p.grid = Grid<D>(std::move(axes));
+  return p;
+}
+
+/// The numeric variables over the velocities' spatial dimensions (coordinates left out), one
+/// component each, in the file's order.
+template <int D>
+std::vector<ArrayInfo> data_variables(const Catalogue& cat, const Prepared<D>& p) {
+  std::vector<ArrayInfo> out;
+  const std::vector<int>& dims = p.layout.dims;
+  const std::size_t spatial = std::size_t(D);
+  for (const auto& v : cat.file().variables()) {
+    if (!v.numeric() || v.dimensions.size() < spatial) continue;
+    if (!std::equal(dims.end() - static_cast<std::ptrdiff_t>(spatial), dims.end(),
+                    v.dimensions.end() - static_cast<std::ptrdiff_t>(spatial)))
+      continue;
+    out.push_back({v.name, 1});
+  }
+  return out;
+}
+
+template <int D>
+FieldMetadata metadata_of(const Catalogue& cat, const Prepared<D>& p) {
+  FieldMetadata m;
+  m.path = cat.path();
+  m.format = "netcdf";
+  m.format_text = "NetCDF (CF)";
+  detail::set_grid<D>(m, p.grid);
+  m.file_shape = {1, 1, 1};
+  for (int a = 0; a < D; ++a) m.file_shape[std::size_t(a)] = p.grid.shape(a);
+  m.arrays = data_variables<D>(cat, p);
+  std::vector<std::string> names;
+  for (const auto& v : p.velocity) names.push_back(v.name);
+  m.velocity = joined(names);
+  m.snapshots = p.times.size();
+  if (p.times[0])
+    for (const auto& t : p.times) m.times.push_back(t.value_or(0));
+  m.time_unit = p.time_unit;
+  m.length_unit = p.length_unit;
+  m.velocity_unit = p.velocity_unit;
+  return m;
+}
+
+}  // namespace
+
+int netcdf_dimension(const std::string& path, const NetcdfVariables& vars) {
+  NetcdfFile file = NetcdfFile::open(path);
+  detail::count_read(detail::ReadKind::header);
+  const Catalogue cat(file);
+  return dimension_of(cat, vars);
+}
+
+FieldMetadata probe_netcdf(const std::string& path, const NetcdfVariables& vars, int dimension) {
+  PARTRANS_REQUIRE(dimension == 0 || dimension == 2 || dimension == 3, ConfigError,
+                   fmt::format("probe_netcdf: {}: dimension must be 0 (the file's), 2 or 3, not {}", path, dimension));
+  NetcdfFile file = NetcdfFile::open(path);
+  detail::count_read(detail::ReadKind::header);
+  const Catalogue cat(file);
+  const int d = dimension ? dimension : dimension_of(cat, vars);
+  FieldMetadata m = d == 2 ? metadata_of<2>(cat, prepare<2>(cat, vars)) : metadata_of<3>(cat, prepare<3>(cat, vars));
+  file.close();
+  return m;
+}
+
+template <int D>
+std::vector<VectorFieldData<D>> read_netcdf(const std::string& path, const NetcdfVariables& vars) {
+  return read_netcdf<D>(path, vars, 0, std::numeric_limits<std::size_t>::max());
+}
+
+template <int D>
+std::vector<VectorFieldData<D>> read_netcdf(const std::string& path, const NetcdfVariables& vars, std::size_t first,
+                                            std::size_t count) {
+  NetcdfFile file = NetcdfFile::open(path);
+  detail::count_read(detail::ReadKind::header);
+  const Catalogue cat(file);
+  const Prepared<D> p = prepare<D>(cat, vars);
+  const Layout& layout = p.layout;
+  const auto& times = p.times;
+  const Grid<D>& grid = p.grid;
+  PARTRANS_REQUIRE(first < times.size() && count > 0, ConfigError,
+                   fmt::format("{}: snapshots from {} ({} of them) asked for; the file has {} (0 to {})", path, first,
+                               count, times.size(), times.size() - 1));
+  const std::size_t last = first + std::min(count, times.size() - first);  // one past
+  const std::vector<std::size_t> order = node_order<D>(grid, p.reversed);
   const std::size_t nodes = grid.node_count();
+  detail::require_memory_for(path, double(nodes) * double(D) * double(last - first + 1) / 2,
+                             fmt::format("{} snapshot{} of {} nodes", last - first, last - first == 1 ? "" : "s", nodes));
 
   std::vector<std::string> quoted;
-  for (const auto& v : velocity) quoted.push_back("'" + v.name + "'");
+  for (const auto& v : p.velocity) quoted.push_back("'" + v.name + "'");
   std::vector<VectorFieldData<D>> out;
   std::vector<double> stored(nodes);
-  for (std::size_t k = 0; k < times.size(); ++k) {
+  detail::count_read(detail::ReadKind::data);
+  for (std::size_t k = first; k < last; ++k) {
     VectorFieldData<D> s;
     s.grid = grid;
     s.values.assign(nodes * D, 0.0);
     s.valid.assign(nodes, 1);
-    std::vector<std::size_t> start, count;
+    std::vector<std::size_t> start, count_of;
     for (std::size_t d = 0; d < layout.dims.size(); ++d) {
       const bool is_time = layout.steps && d == 0;
       start.push_back(is_time ? k : 0);
-      count.push_back(is_time ? 1 : file.dimension(layout.dims[d]).length);
+      count_of.push_back(is_time ? 1 : file.dimension(layout.dims[d]).length);
     }
     for (int c = 0; c < D; ++c) {
-      const Packing& p = packing[static_cast<std::size_t>(c)];
-      file.read(velocity[static_cast<std::size_t>(c)], start, count, stored.data());
+      const Packing& pk = p.packing[static_cast<std::size_t>(c)];
+      file.read(p.velocity[static_cast<std::size_t>(c)], start, count_of, stored.data());
       for (std::size_t f = 0; f < nodes; ++f) {
         const std::size_t n = order.empty() ? f : order[f];
-        double value = p.unpack(stored[f]);
-        Packing::Kind kind = p.classify(stored[f]);
+        double value = pk.unpack(stored[f]);
+        Packing::Kind kind = pk.classify(stored[f]);
         if (kind == Packing::Kind::ok && !std::isfinite(value)) kind = Packing::Kind::non_finite;
         if (kind != Packing::Kind::ok && s.valid[n]) {
           s.valid[n] = 0;
@@ -523,10 +624,10 @@ std::vector<VectorFieldData<D>> read_netcdf(const std::string& path, const Netcd
     for (std::size_t n = 0; n < nodes; ++n)
       if (!s.valid[n])
         for (int c = 0; c < D; ++c) s.values[n * D + static_cast<std::size_t>(c)] = std::numeric_limits<double>::quiet_NaN();
-    s.length_unit = length_unit;
-    s.velocity_unit = velocity_unit;
+    s.length_unit = p.length_unit;
+    s.velocity_unit = p.velocity_unit;
     s.time = times[k];
-    s.time_unit = time_unit;
+    s.time_unit = p.time_unit;
     s.format = "NetCDF (CF)";
     s.source = layout.steps ? fmt::format("{} (variables {}, time step {} of {})", path, joined(quoted), k, times.size())
                             : fmt::format("{} (variables {})", path, joined(quoted));
@@ -658,6 +759,10 @@ void write_netcdf(const std::string& path, const std::vector<VectorFieldData<D>>
 
 template std::vector<VectorFieldData<2>> read_netcdf<2>(const std::string&, const NetcdfVariables&);
 template std::vector<VectorFieldData<3>> read_netcdf<3>(const std::string&, const NetcdfVariables&);
+template std::vector<VectorFieldData<2>> read_netcdf<2>(const std::string&, const NetcdfVariables&, std::size_t,
+                                                        std::size_t);
+template std::vector<VectorFieldData<3>> read_netcdf<3>(const std::string&, const NetcdfVariables&, std::size_t,
+                                                        std::size_t);
 template void write_netcdf<2>(const std::string&, const std::vector<VectorFieldData<2>>&, const std::string&);
 template void write_netcdf<3>(const std::string&, const std::vector<VectorFieldData<3>>&, const std::string&);
 

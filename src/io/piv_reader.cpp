@@ -3,10 +3,12 @@
 
 #include <array>
 #include <filesystem>
+#include <optional>
 #include <string_view>
 
 #include <fmt/format.h>
 
+#include "detail/metadata.hpp"
 #include "partrans/core/error.hpp"
 #include "piv/formats.hpp"
 #include "piv/named_columns.hpp"
@@ -51,7 +53,8 @@ bool starts_with_keyword(std::string_view low, std::string_view keyword) {
   return piv::trim(low.substr(keyword.size())).starts_with('=');
 }
 
-std::string detect(const piv::TextFile& file) {
+/// The format the lines of `file` show, or nullopt (with the line that decided nothing).
+std::optional<std::string> detect_quietly(const piv::TextFile& file, std::size_t* undecided_line = nullptr) {
   std::size_t line = file.next_nonblank(1);
   const std::size_t first = line;
   for (; line <= file.line_count(); line = file.next_nonblank(line + 1)) {
@@ -75,7 +78,13 @@ std::string detect(const piv::TextFile& file) {
   }
   std::string ext = std::filesystem::path(file.path()).extension().string();
   if (piv::lower(ext) == ".vec") return "tsi";
-  const std::size_t at = line <= file.line_count() ? line : first;
+  if (undecided_line) *undecided_line = line <= file.line_count() ? line : first;
+  return std::nullopt;
+}
+
+std::string detect(const piv::TextFile& file) {
+  std::size_t at = 1;
+  if (auto format = detect_quietly(file, &at)) return *format;
   std::string shown(piv::trim(file.line(at)).substr(0, 80));
   file.fail(at, fmt::format("cannot tell the PIV format from '{}'{}; known formats: {}; expected one of their "
                             "headers, a header naming x, y, u, v, or rows of numbers separated by white space",
@@ -115,15 +124,48 @@ VectorFieldData<2> read_piv(const std::string& path, const PivReadOptions& optio
   return read_piv(path, "auto", options);
 }
 
-VectorFieldData<2> read_piv(const std::string& path, const std::string& format, const PivReadOptions& options) {
+namespace {
+
+/// The format name, lower case; IoError for an unknown one.
+std::string checked_name(const std::string& path, const std::string& format) {
   const std::string name = piv::lower(piv::trim(format));
   bool known = name == "auto";
   for (const auto& f : formats) known = known || name == f.name;
   PARTRANS_REQUIRE(
       known, IoError,
       fmt::format("{}: unknown PIV format '{}'; known formats: auto (detect), {}", path, format, known_formats()));
+  return name;
+}
+
+}  // namespace
+
+VectorFieldData<2> read_piv(const std::string& path, const std::string& format, const PivReadOptions& options) {
+  const std::string name = checked_name(path, format);
   const piv::TextFile file(path);
   return read_as(file, name == "auto" ? detect(file) : name, options);
+}
+
+std::optional<std::string> sniff_piv_format(const std::string& path) {
+  try {
+    return detect_quietly(piv::TextFile(path, std::size_t{64} << 10));
+  } catch (const IoError&) {
+    return std::nullopt;  // unreadable or empty: no format
+  }
+}
+
+FieldMetadata probe_piv(const std::string& path, const std::string& format, const PivReadOptions& options) {
+  const std::string name = checked_name(path, format);
+  const piv::TextFile file(path);
+  FieldMetadata m;
+  m.path = path;
+  m.format = name == "auto" ? detect(file) : name;
+  std::vector<VectorFieldData<2>> read;
+  read.push_back(read_as(file, m.format, options));
+  detail::set_from_snapshots<2>(m, read);
+  m.file_shape = {m.axes[0].size, m.axes[1].size, 1};
+  m.arrays = {{"velocity", 2}};
+  m.velocity = "velocity";
+  return m;
 }
 
 }  // namespace partrans::io

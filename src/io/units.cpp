@@ -2,6 +2,7 @@
 #include "partrans/io/units.hpp"
 
 #include <array>
+#include <span>
 #include <cmath>
 #include <string_view>
 #include <utility>
@@ -15,8 +16,11 @@ namespace partrans::io {
 namespace {
 
 constexpr std::string_view known_lengths = "m, cm, mm, um (µm, micron), nm, km, px (pixel)";
+constexpr std::string_view known_times =
+    "s (sec, second), ms (millisecond), us (\xc2\xb5s, microsecond), ns (nanosecond), min (minute), h (hr, hour), "
+    "d (day), their plurals; frame (frames, dt: per PIV frame pair, needs field.frame_interval)";
 constexpr std::string_view known_velocities =
-    "a length over a time (s, ms, us, ns, min, h, frame): m/s, cm/s, mm/s, um/s, px/frame, px/s, m/frame; "
+    "a length over a time (s, ms, us, ns, min, h, d, frame): m/s, cm/s, mm/s, um/s, px/frame, px/s, m/frame; "
     "also written 'm s-1'";
 
 /// SI value = value * factor * metres_per_pixel^pixel * seconds_per_frame^frame.
@@ -57,23 +61,22 @@ std::optional<Scale> length_of(const std::string& u) {
   return std::nullopt;
 }
 
+/// The one table of time units: velocity units' denominators and time_scale() both read it.
+constexpr std::array<TimeUnitSpelling, 33> time_table{{
+    {"s", 1, false}, {"sec", 1, false}, {"secs", 1, false}, {"second", 1, false}, {"seconds", 1, false},
+    {"ms", 1e-3, false}, {"msec", 1e-3, false}, {"millisecond", 1e-3, false}, {"milliseconds", 1e-3, false},
+    {"us", 1e-6, false}, {"\xc2\xb5s", 1e-6, false} /* micro sign */, {"\xce\xbcs", 1e-6, false} /* Greek mu */,
+    {"usec", 1e-6, false}, {"microsecond", 1e-6, false}, {"microseconds", 1e-6, false},
+    {"ns", 1e-9, false}, {"nsec", 1e-9, false}, {"nanosecond", 1e-9, false}, {"nanoseconds", 1e-9, false},
+    {"min", 60, false}, {"mins", 60, false}, {"minute", 60, false}, {"minutes", 60, false},
+    {"h", 3600, false}, {"hr", 3600, false}, {"hour", 3600, false}, {"hours", 3600, false},
+    {"d", 86400, false}, {"day", 86400, false}, {"days", 86400, false},
+    {"frame", 1, true}, {"frames", 1, true}, {"dt", 1, true} /* as in "pix/dt": per frame pair */,
+}};
+
 std::optional<Scale> time_of(const std::string& u) {
-  struct Entry {
-    std::string_view name;
-    double factor;
-    int frame;
-  };
-  static constexpr std::array<Entry, 14> table{{
-      {"s", 1, 0}, {"sec", 1, 0}, {"second", 1, 0}, {"seconds", 1, 0},
-      {"ms", 1e-3, 0},
-      {"us", 1e-6, 0}, {"\xc2\xb5s", 1e-6, 0}, {"\xce\xbcs", 1e-6, 0},
-      {"ns", 1e-9, 0},
-      {"min", 60, 0},
-      {"h", 3600, 0},
-      {"frame", 1, 1}, {"frames", 1, 1}, {"dt", 1, 1} /* as in "pix/dt": per frame pair */,
-  }};
-  for (const auto& e : table)
-    if (u == e.name) return Scale{e.factor, 0, e.frame};
+  for (const auto& e : time_table)
+    if (u == e.name) return Scale{e.frame ? 1.0 : e.seconds, 0, e.frame ? 1 : 0};
   return std::nullopt;
 }
 
@@ -121,7 +124,7 @@ Scale parse_velocity(const std::string& unit, std::string_view where) {
 std::string_view what_it_is_in(const Scale& s) {
   if (s.pixel != 0 && s.frame != 0) return "is in pixels per frame";
   if (s.pixel != 0) return "is in pixels";
-  return "is per frame";
+  return s.frame > 0 ? "is in frames" : "is per frame";
 }
 
 /// Factor from a unit of scale `from` to one of scale `to` (value_to = value_from * factor).
@@ -182,6 +185,54 @@ bool is_pixel_based(const std::string& unit) {
   if (auto s = length_of(u)) return s->pixel != 0;
   const Scale s = parse_velocity(unit, where);
   return s.pixel != 0 || s.frame != 0;
+}
+
+std::span<const TimeUnitSpelling> time_units() { return time_table; }
+
+std::string time_units_text(bool frames) {
+  if (frames) return std::string(known_times);
+  const std::string_view t = known_times;
+  return std::string(t.substr(0, t.find("; frame")));
+}
+
+std::optional<TimeUnitSpelling> find_time_unit(const std::string& unit) {
+  const std::string u = normalised(unit);
+  for (const auto& e : time_table)
+    if (u == e.name) return e;
+  return std::nullopt;
+}
+
+TimeUnit parse_time_unit(const std::string& unit, std::optional<PixelCalibration> calibration) {
+  constexpr std::string_view where = "time_scale";
+  const std::string text = trimmed(unit);
+  const std::string low = normalised(text);  // ASCII lower case: the same byte offsets as `text`
+  PARTRANS_REQUIRE(!low.empty(), ConfigError,
+                   fmt::format("{}: no time unit (the file does not state one); expected one of: {}", where, known_times));
+  // CF: "UNIT since EPOCH" (UDUNITS also writes "after", "from", "ref"; CF uses "since").
+  std::string name = low;
+  TimeUnit out;
+  if (const auto space = low.find_first_of(" \t"); space != std::string::npos) {
+    const auto word = low.find_first_not_of(" \t", space);
+    const std::string_view rest = std::string_view(low).substr(word);
+    if (rest.starts_with("since") && (rest.size() == 5 || rest[5] == ' ' || rest[5] == '\t')) {
+      name = low.substr(0, space);
+      out.epoch = trimmed(std::string_view(text).substr(word + 5));
+      PARTRANS_REQUIRE(!out.epoch.empty(), ConfigError,
+                       fmt::format("{}: '{}' names no epoch after 'since'; expected e.g. 'seconds since "
+                                   "2000-01-01 00:00:00'",
+                                   where, unit));
+    }
+  }
+  const auto scale = time_of(name);
+  if (!scale)
+    throw ConfigError(fmt::format("{}: unknown time unit '{}'; known: {}; also 'UNIT since EPOCH' (CF)", where, unit,
+                                  known_times));
+  out.seconds = ratio(*scale, Scale{}, calibration, where, "time", unit, "s");
+  return out;
+}
+
+double time_scale(const std::string& unit, std::optional<PixelCalibration> calibration) {
+  return parse_time_unit(unit, calibration).seconds;
 }
 
 template <int D>

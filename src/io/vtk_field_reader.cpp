@@ -41,6 +41,7 @@
 #include <vtkRectilinearGrid.h>
 #include <vtkRectilinearGridReader.h>
 #include <vtkSmartPointer.h>
+#include <vtkStreamingDemandDrivenPipeline.h>
 #include <vtkStringArray.h>
 #include <vtkStructuredGrid.h>
 #include <vtkStructuredGridReader.h>
@@ -52,8 +53,11 @@
 #include <vtkXMLUnstructuredGridReader.h>
 
 #include "detail/file_checks.hpp"
+#include "detail/metadata.hpp"
+#include "detail/read_counts.hpp"
 #include "detail/vtk_messages.hpp"
 #include "detail/vtk_resample.hpp"
+#include "detail/vtk_xml_header.hpp"
 #include "partrans/core/error.hpp"
 #include "partrans/io/vtk_reader.hpp"
 
@@ -280,11 +284,31 @@ VectorFieldData<D> on_own_grid(Grid<D> grid, vtkDataArray* values) {
   return out;
 }
 
-/// A structured data set (image, rectilinear or structured grid) read as it is when it is a
-/// tensor grid, else resampled onto `target` (needed then).
+/// What a mesh (or curvilinear grid) is resampled onto: `grid`; else `shape` nodes over the
+/// mesh's bounding box; else (both empty) the default grid.
 template <int D>
-VectorFieldData<D> from_structured(const std::string& path, const std::string& array, vtkDataSet* data,
-                                   const ResampleGrid<D>* target, const std::string& format) {
+struct Target {
+  const ResampleGrid<D>* grid = nullptr;
+  std::optional<std::array<std::size_t, D>> shape;
+};
+
+/// The grid `target` stands for, over the bounds of `data` when it gives no box: the mesh in
+/// memory, never read again for its box.
+template <int D>
+ResampleGrid<D> resample_grid_for(const Target<D>& target, vtkDataSet* data, const std::string& path) {
+  if (target.grid) return *target.grid;
+  if (target.shape) {
+    ResampleGrid<D> g;
+    g.box = detail::mesh_box<D>(data, path);
+    g.shape = *target.shape;
+    return g;
+  }
+  return detail::default_resample_grid<D>(data, path);
+}
+
+/// Nodes per axis of a structured data set (image, rectilinear or structured grid), checked
+/// against its points.
+std::array<int, 3> structured_dims(const std::string& path, vtkDataSet* data) {
   std::array<int, 3> dims{0, 0, 0};
   if (auto* image = vtkImageData::SafeDownCast(data))
     image->GetDimensions(dims.data());
@@ -297,37 +321,45 @@ VectorFieldData<D> from_structured(const std::string& path, const std::string& a
   PARTRANS_REQUIRE(vtkIdType(dims[0]) * dims[1] * dims[2] == data->GetNumberOfPoints(), IoError,
                    fmt::format("{}: the grid declares {} nodes but has {} points; truncated?", path,
                                shape_text(dims), data->GetNumberOfPoints()));
+  return dims;
+}
+
+/// The grid of a structured data set read as it is; empty when it is curvilinear (its points
+/// do not form a rectilinear grid with increasing coordinates).
+template <int D>
+std::optional<Grid<D>> own_grid(const std::string& path, vtkDataSet* data, const std::array<int, 3>& dims) {
+  if (auto* image = vtkImageData::SafeDownCast(data)) return image_grid<D>(path, image);
+  return tensor_grid<D>(data, dims);
+}
+
+/// A structured data set read as it is when it is a tensor grid, else resampled onto
+/// `target`.
+template <int D>
+VectorFieldData<D> from_structured(const std::string& path, const std::string& array, vtkDataSet* data,
+                                   const Target<D>& target, const std::string& format) {
+  const std::array<int, 3> dims = structured_dims(path, data);
   require_structured_dimension<D>(path, dims);
   vtkDataArray* values = velocity_array<D>(path, array, data);
-
-  std::optional<Grid<D>> grid;
-  if (auto* image = vtkImageData::SafeDownCast(data))
-    grid = image_grid<D>(path, image);
-  else
-    grid = tensor_grid<D>(data, dims);
+  std::optional<Grid<D>> grid = own_grid<D>(path, data, dims);
   VectorFieldData<D> out;
   if (grid) {
     out = on_own_grid<D>(std::move(*grid), values);
     out.format = format;
   } else {
-    // Curvilinear (its points do not form a rectilinear grid with increasing coordinates):
-    // resampled as a mesh is, onto `target` or the default grid over its bounds.
-    const ResampleGrid<D> onto = target ? *target : detail::default_resample_grid<D>(data, path);
-    out = detail::resample_point_array<D>(data, values, onto, path);
+    out = detail::resample_point_array<D>(data, values, resample_grid_for<D>(target, data, path), path);
     out.format = format + " resampled";
   }
   out.source = source_text(path, array);
   return out;
 }
 
-/// A mesh resampled onto `target`, or the default grid when it is null.
+/// A mesh resampled onto `target`.
 template <int D>
 VectorFieldData<D> from_mesh(const std::string& path, const std::string& array, vtkDataSet* data,
-                             const ResampleGrid<D>* target) {
+                             const Target<D>& target) {
   vtkDataArray* values = velocity_array<D>(path, array, data);
   detail::probe_plane_z<D>(data, path);  // the dimension error before any other
-  const ResampleGrid<D> grid = target ? *target : detail::default_resample_grid<D>(data, path);
-  return detail::resample_point_array<D>(data, values, grid, path);
+  return detail::resample_point_array<D>(data, values, resample_grid_for<D>(target, data, path), path);
 }
 
 // --- XML files ----------------------------------------------------------------------------
@@ -340,10 +372,17 @@ public:
   bool failed() const { return this->InformationError || this->DataError || this->ReadError; }
 };
 
+/// A .vts or .vtu as read: the data set, and the point arrays its header declares.
+struct XmlData {
+  vtkSmartPointer<vtkDataSet> data;
+  std::vector<ArrayInfo> arrays;
+};
+
 /// Reads a .vts or .vtu with only point array `array` (all of them when it is missing, for
-/// the message). The result keeps the data set alive after the reader is gone.
+/// the message), or with `geometry_only` its points and cells without any point or cell
+/// data. The result keeps the data set alive after the reader is gone.
 template <class Reader>
-vtkSmartPointer<vtkDataSet> read_xml(const std::string& path, const std::string& array, const char* kind) {
+XmlData read_xml(const std::string& path, const std::string& array, const char* kind, bool geometry_only) {
   require_readable(path);
   detail::VtkMessages messages;  // before the reader: outlives it
   auto reader = vtkSmartPointer<CheckedReader<Reader>>::New();
@@ -353,21 +392,28 @@ vtkSmartPointer<vtkDataSet> read_xml(const std::string& path, const std::string&
     if (!ok || reader->failed() || messages.has_errors())
       throw IoError(fmt::format("{}: not a valid VTK {} file ({})", path, kind, messages.errors(fallback)));
   };
+  detail::count_read(detail::ReadKind::header);
   check(reader->GetExecutive()->UpdateInformation(), "could not read the file header");
   if (!ends_with_closing_tag(path))
     throw IoError(fmt::format("{}: not a valid VTK {} file (it does not end with </VTKFile>; truncated?)", path, kind));
+  XmlData out;
+  out.arrays = detail::xml_point_arrays(reader, kind);
   const bool present = reader->GetPointDataArraySelection()->ArrayExists(array.c_str()) != 0;
-  if (present) {
+  if (geometry_only) {
+    reader->GetPointDataArraySelection()->DisableAllArrays();
+    reader->GetCellDataArraySelection()->DisableAllArrays();
+  } else if (present) {
     reader->GetPointDataArraySelection()->DisableAllArrays();
     reader->GetPointDataArraySelection()->EnableArray(array.c_str());
     reader->GetCellDataArraySelection()->DisableAllArrays();
   }
+  detail::count_read(geometry_only ? detail::ReadKind::geometry : detail::ReadKind::data);
   check(reader->GetExecutive()->Update(), "could not read the data");
-  vtkSmartPointer<vtkDataSet> data = vtkDataSet::SafeDownCast(reader->GetOutputDataObject(0));
-  if (!data || data->GetNumberOfPoints() == 0)
+  out.data = vtkDataSet::SafeDownCast(reader->GetOutputDataObject(0));
+  if (!out.data || out.data->GetNumberOfPoints() == 0)
     throw IoError(fmt::format("{}: not a valid VTK {} file (no points)", path, kind));
-  if (!present) missing_array(path, array, data);
-  return data;
+  if (!present && !geometry_only) missing_array(path, array, out.data);
+  return out;
 }
 
 // --- legacy files -------------------------------------------------------------------------
@@ -390,6 +436,7 @@ LegacyData read_legacy(const std::string& path) {
     vtkNew<vtkDataSetReader> header;
     messages.watch(static_cast<vtkAlgorithm*>(header.Get()));
     header->SetFileName(path.c_str());
+    detail::count_read(detail::ReadKind::header);
     type = header->ReadOutputType();
     if (type < 0 || messages.has_errors()) throw invalid(messages.errors("unrecognised header"));
   }
@@ -410,6 +457,7 @@ LegacyData read_legacy(const std::string& path) {
   reader->ReadAllVectorsOn();
   reader->ReadAllNormalsOn();
   reader->ReadAllFieldsOn();
+  detail::count_read(detail::ReadKind::data);  // the legacy readers read every array they pass
   const int ok = reader->GetExecutive()->Update();
   if (!ok || messages.has_errors()) throw invalid(messages.errors("could not read the data"));
   if (!trap.empty()) throw invalid(trap.text() + "; truncated?");
@@ -453,6 +501,23 @@ public:
     }
   }
 };
+
+/// Components of an OpenFOAM field from the class in its header: volScalarField 1,
+/// volVectorField 3, volSymmTensorField 6, volTensorField 9, volSphericalTensorField 1; 0 when
+/// the file (or its .gz) does not say.
+int foam_components(const fs::path& field) {
+  const std::string head = head_of(field, 4096);
+  const auto key = head.find("class");
+  if (key == std::string::npos) return 0;
+  const auto end = head.find(';', key);
+  const std::string cls = head.substr(key, end == std::string::npos ? std::string::npos : end - key);
+  if (cls.find("SphericalTensorField") != std::string::npos) return 1;
+  if (cls.find("SymmTensorField") != std::string::npos) return 6;
+  if (cls.find("TensorField") != std::string::npos) return 9;
+  if (cls.find("VectorField") != std::string::npos) return 3;
+  if (cls.find("ScalarField") != std::string::npos) return 1;
+  return 0;
+}
 
 struct FoamCase {
   fs::path folder;
@@ -508,6 +573,7 @@ public:
     const std::string head = head_of(case_.folder / "constant" / "polyMesh" / "points", 4096);
     reader_->SetUse64BitLabels(head.find("label=64") != std::string::npos);
     reader_->SetUse64BitFloats(head.find("scalar=32") == std::string::npos);
+    detail::count_read(detail::ReadKind::header);
     check(reader_->GetExecutive()->UpdateInformation(), "could not read the case");
     reader_->watch_internal_readers(messages_, watched_);
     vtkDoubleArray* values = reader_->GetTimeValues();
@@ -532,12 +598,13 @@ public:
     throw IoError(fmt::format("{}: the OpenFOAM case has no time {}; times: {}", path_, *time, listed));
   }
 
-  /// The internal mesh with point array `array` (cell-to-point) at time step `index`.
-  vtkSmartPointer<vtkUnstructuredGrid> read(const std::string& array, std::size_t index) {
-    const fs::path field = case_.folder / time_names_[index] / array;
+  /// The internal mesh with point array `array` (cell-to-point) at time step `index`; with
+  /// `array` null the mesh alone (no field is read).
+  vtkSmartPointer<vtkUnstructuredGrid> read(const std::string* array, std::size_t index) {
+    const fs::path field = array ? case_.folder / time_names_[index] / *array : fs::path();
     std::error_code ec;
-    if (!fs::is_regular_file(field, ec) && !fs::is_regular_file(field.string() + ".gz", ec))
-      throw IoError(fmt::format("{}: no field '{}' at time {}; fields present: {}", path_, array,
+    if (array && !fs::is_regular_file(field, ec) && !fs::is_regular_file(field.string() + ".gz", ec))
+      throw IoError(fmt::format("{}: no field '{}' at time {}; fields present: {}", path_, *array,
                                 time_names_[index], fields_at(index)));
     for (int i = 0; i < reader_->GetNumberOfPatchArrays(); ++i) {
       const std::string name = reader_->GetPatchArrayName(i);
@@ -545,7 +612,7 @@ public:
     }
     for (int i = 0; i < reader_->GetNumberOfCellArrays(); ++i) {
       const std::string name = reader_->GetCellArrayName(i);
-      reader_->SetCellArrayStatus(name.c_str(), name == array ? 1 : 0);
+      reader_->SetCellArrayStatus(name.c_str(), array && name == *array ? 1 : 0);
     }
     for (int i = 0; i < reader_->GetNumberOfPointArrays(); ++i)
       reader_->SetPointArrayStatus(reader_->GetPointArrayName(i), 0);
@@ -553,6 +620,7 @@ public:
       reader_->SetLagrangianArrayStatus(reader_->GetLagrangianArrayName(i), 0);
     check(reader_->GetExecutive()->UpdateInformation(), "could not read the case");
     reader_->watch_internal_readers(messages_, watched_);
+    detail::count_read(array ? detail::ReadKind::data : detail::ReadKind::geometry);
     check(reader_->UpdateTimeStep(times_[index]), "could not read the mesh or the field");
     reader_->watch_internal_readers(messages_, watched_);
 
@@ -566,11 +634,22 @@ public:
     if (!mesh || mesh->GetNumberOfCells() == 0)
       throw IoError(fmt::format("{}: VTK cannot read the OpenFOAM case ({})", path_,
                                 errors("no internal mesh was read")));
-    if (!mesh->GetPointData()->GetArray(array.c_str()))
-      throw IoError(fmt::format("{}: VTK cannot read field '{}' at time {} ({})", path_, array, time_names_[index],
+    if (array && !mesh->GetPointData()->GetArray(array->c_str()))
+      throw IoError(fmt::format("{}: VTK cannot read field '{}' at time {} ({})", path_, *array, time_names_[index],
                                 errors(fmt::format("{} gave no data; truncated, or not a vol field?",
                                                    field.string()))));
     return mesh;
+  }
+
+  /// The fields of time step `index` as the reader lists them, with the component count of
+  /// their class (volScalarField 1, volVectorField 3, ...; 0 when the file does not say).
+  std::vector<ArrayInfo> fields(std::size_t index) const {
+    std::vector<ArrayInfo> out;
+    for (int i = 0; i < reader_->GetNumberOfCellArrays(); ++i) {
+      const std::string name = reader_->GetCellArrayName(i);
+      out.push_back({name, foam_components(case_.folder / time_names_[index] / name)});
+    }
+    return out;
   }
 
   const std::string& time_name(std::size_t index) const { return time_names_[index]; }
@@ -640,28 +719,32 @@ std::string foam_velocity_unit(const fs::path& field) {
   return velocity ? "m/s" : "";
 }
 
-template <int D>
-VectorFieldData<D> read_openfoam(const std::string& path, const std::string& array, const ResampleGrid<D>* target,
-                                 std::optional<double> time) {
-  FoamReader foam(path);
-  const std::size_t index = foam.time_index(time);
-  const vtkSmartPointer<vtkUnstructuredGrid> mesh = foam.read(array, index);
-  VectorFieldData<D> out = from_mesh<D>(path, array, mesh, target);
-  out.format = "OpenFOAM (VTK reader) resampled";
-  out.source = fmt::format("{} (field '{}', time {})", path, array, foam.time_name(index));
-  out.length_unit = "m";
-  out.velocity_unit = foam_velocity_unit(foam.folder() / foam.time_name(index) / array);
-  out.time = foam.times()[index];
-  out.time_unit = "s";
-  return out;
+// --- one input, read once --------------------------------------------------------------
+
+/// A .vts, .vtu, legacy .vtk or OpenFOAM case in memory: its data set (or internal mesh),
+/// with the velocity array unless it was read for its geometry only.
+struct Loaded {
+  std::string path;
+  std::string array;
+  vtkSmartPointer<vtkDataSet> data;
+  bool structured = false;       ///< image, rectilinear or structured grid: read as it is when a tensor grid
+  std::string format;            ///< "VTK StructuredGrid", "VTK legacy UNSTRUCTURED_GRID", ...
+  std::string format_name;       ///< the registry's name: "vts", "vtk", "vtu", "openfoam"
+  std::string source;
+  std::vector<ArrayInfo> arrays;  ///< the point arrays (OpenFOAM: the fields) the file declares
+  // OpenFOAM
+  bool foam = false;
+  std::string velocity_unit;
+  std::optional<double> time;
+};
+
+bool has_extension(const std::string& path, std::string_view ext) {
+  return lower(fs::path(path).extension().string()) == ext;
 }
 
-}  // namespace
-
-template <int D>
-VectorFieldData<D> read_vtk_field(const std::string& path, const std::string& array, const ResampleGrid<D>* target,
-                                  std::optional<double> time) {
-  if (is_foam_path(path)) return read_openfoam<D>(path, array, target, time);
+/// Unknown extensions and a time for anything but an OpenFOAM case, as read_vtk_field refuses them.
+void require_vtk_path(const std::string& path, std::optional<double> time) {
+  if (is_foam_path(path)) return;
   const std::string ext = lower(fs::path(path).extension().string());
   const bool known = ext == ".vti" || ext == ".vtr" || ext == ".vts" || ext == ".vtu" || ext == ".vtk";
   if (!known) {
@@ -675,35 +758,240 @@ VectorFieldData<D> read_vtk_field(const std::string& path, const std::string& ar
                    fmt::format("read_vtk_field: {}: a time ({}) selects a time step of an OpenFOAM case; a {} file "
                                "holds one snapshot",
                                path, time.value_or(0), ext));
+}
 
+bool is_grid_file(const std::string& path) {
+  return !is_foam_path(path) && (has_extension(path, ".vti") || has_extension(path, ".vtr"));
+}
+
+/// Reads a .vts, .vtu, .vtk or OpenFOAM case once: with point array `array`, or with
+/// `geometry_only` its points and cells alone (a legacy file is read whole either way).
+Loaded load(const std::string& path, const std::string& array, std::optional<double> time, bool geometry_only) {
+  Loaded in;
+  in.path = path;
+  in.array = array;
+  in.source = source_text(path, array);
+  if (is_foam_path(path)) {
+    FoamReader foam(path);
+    const std::size_t index = foam.time_index(time);
+    in.data = foam.read(geometry_only ? nullptr : &array, index);
+    in.format = "OpenFOAM (VTK reader)";
+    in.format_name = "openfoam";
+    in.source = fmt::format("{} (field '{}', time {})", path, array, foam.time_name(index));
+    in.arrays = foam.fields(index);
+    in.foam = true;
+    in.velocity_unit = foam_velocity_unit(foam.folder() / foam.time_name(index) / array);
+    in.time = foam.times()[index];
+    return in;
+  }
+  if (has_extension(path, ".vts")) {
+    XmlData x = read_xml<vtkXMLStructuredGridReader>(path, array, "StructuredGrid", geometry_only);
+    in.data = x.data;
+    in.arrays = std::move(x.arrays);
+    in.structured = true;
+    in.format = "VTK StructuredGrid";
+    in.format_name = "vts";
+  } else if (has_extension(path, ".vtu")) {
+    XmlData x = read_xml<vtkXMLUnstructuredGridReader>(path, array, "UnstructuredGrid", geometry_only);
+    in.data = x.data;
+    in.arrays = std::move(x.arrays);
+    in.format = "VTK UnstructuredGrid";
+    in.format_name = "vtu";
+  } else {
+    const LegacyData legacy = read_legacy(path);
+    in.data = legacy.data;
+    in.structured = legacy.type != VTK_UNSTRUCTURED_GRID;
+    in.format = std::string("VTK legacy ") + legacy_name(legacy.type);
+    in.format_name = "vtk";
+    vtkPointData* pd = legacy.data->GetPointData();
+    for (int i = 0; i < pd->GetNumberOfArrays(); ++i) {
+      vtkAbstractArray* a = pd->GetAbstractArray(i);
+      in.arrays.push_back({a->GetName() ? a->GetName() : "", a->GetNumberOfComponents()});
+    }
+  }
+  return in;
+}
+
+/// 2 or 3: a structured grid with a single node along z, a mesh whose points all lie on one z
+/// (within 1e-9 of its size) are 2D.
+int dimension_of(const Loaded& in) {
+  if (in.structured) return structured_dims(in.path, in.data)[2] == 1 ? 2 : 3;
+  return detail::mesh_dimension(in.data, in.path);
+}
+
+template <int D>
+Target<D> target_of(const std::string& path, const std::vector<std::size_t>& shape) {
+  Target<D> t;
+  if (shape.empty()) return t;
+  PARTRANS_REQUIRE(shape.size() == std::size_t(D), ConfigError,
+                   fmt::format("{}: resample shape has {} entries, expected {}", path, shape.size(), D));
+  std::array<std::size_t, D> s{};
+  for (int a = 0; a < D; ++a) s[a] = shape[std::size_t(a)];
+  t.shape = s;
+  return t;
+}
+
+/// The velocity of a loaded input on its own grid or resampled onto `target`.
+template <int D>
+VectorFieldData<D> field_of(const Loaded& in, const Target<D>& target) {
   VectorFieldData<D> out;
-  if (ext == ".vti" || ext == ".vtr") {
+  if (in.structured) {
+    out = from_structured<D>(in.path, in.array, in.data, target, in.format);
+  } else {
+    out = from_mesh<D>(in.path, in.array, in.data, target);
+    out.format = in.format + " resampled";
+  }
+  out.source = in.source;
+  if (in.foam) {
+    out.length_unit = "m";
+    out.velocity_unit = in.velocity_unit;
+    out.time = in.time;
+    out.time_unit = "s";
+  }
+  return out;
+}
+
+/// What field_of<D> would return, from the geometry alone.
+template <int D>
+FieldMetadata metadata_of(const Loaded& in, const Target<D>& target) {
+  FieldMetadata m;
+  m.path = in.path;
+  m.format = in.format_name;
+  m.format_text = in.format;
+  m.dimension = D;
+  m.arrays = in.arrays;
+  m.velocity = in.array;
+  m.snapshots = 1;
+  std::optional<ResampleGrid<D>> onto;
+  if (in.structured) {
+    const std::array<int, 3> dims = structured_dims(in.path, in.data);
+    require_structured_dimension<D>(in.path, dims);
+    for (std::size_t a = 0; a < 3; ++a) m.file_shape[a] = std::size_t(dims[a]);
+    if (auto grid = own_grid<D>(in.path, in.data, dims))
+      detail::set_grid<D>(m, *grid);
+    else
+      onto = resample_grid_for<D>(target, in.data, in.path);
+  } else {
+    detail::probe_plane_z<D>(in.data, in.path);  // the dimension error field_of gives
+    onto = resample_grid_for<D>(target, in.data, in.path);
+  }
+  if (onto) {
+    m.resampled = true;
+    m.format_text += " resampled";
+    m.mesh_points = static_cast<std::size_t>(in.data->GetNumberOfPoints());
+    m.mesh_cells = static_cast<std::size_t>(in.data->GetNumberOfCells());
+    for (int a = 0; a < D; ++a)
+      m.axes[std::size_t(a)] = detail::uniform_axis_metadata(onto->box.lower[a], onto->box.upper[a], onto->shape[a]);
+  }
+  double b[6];
+  in.data->GetBounds(b);
+  for (std::size_t a = 0; a < 3; ++a) m.lower[a] = b[2 * a], m.upper[a] = b[2 * a + 1];
+  if (in.foam) {
+    m.times = {*in.time};
+    m.time_unit = "s";
+    m.length_unit = "m";
+    m.velocity_unit = in.velocity_unit;
+  }
+  return m;
+}
+
+}  // namespace
+
+template <int D>
+VectorFieldData<D> read_vtk_field(const std::string& path, const std::string& array, const ResampleGrid<D>* target,
+                                  std::optional<double> time) {
+  require_vtk_path(path, time);
+  if (is_grid_file(path)) {
     GridData<D> g = read_vtk_grid<D>(path, array, D);
+    VectorFieldData<D> out;
     out.grid = std::move(g.grid);
     out.values = std::move(g.values);
     mark_non_finite(out);
-    out.format = ext == ".vti" ? "VTK ImageData" : "VTK RectilinearGrid";
+    out.format = has_extension(path, ".vti") ? "VTK ImageData" : "VTK RectilinearGrid";
     out.source = source_text(path, array);
-  } else if (ext == ".vts") {
-    const auto data = read_xml<vtkXMLStructuredGridReader>(path, array, "StructuredGrid");
-    out = from_structured<D>(path, array, data, target, "VTK StructuredGrid");
-  } else if (ext == ".vtu") {
-    const auto data = read_xml<vtkXMLUnstructuredGridReader>(path, array, "UnstructuredGrid");
-    out = from_mesh<D>(path, array, data, target);
-    out.format = "VTK UnstructuredGrid resampled";
-    out.source = source_text(path, array);
-  } else {
-    const LegacyData legacy = read_legacy(path);
-    const std::string format = std::string("VTK legacy ") + legacy_name(legacy.type);
-    if (legacy.type == VTK_UNSTRUCTURED_GRID) {
-      out = from_mesh<D>(path, array, legacy.data, target);
-      out.format = format + " resampled";
-      out.source = source_text(path, array);
-    } else {
-      out = from_structured<D>(path, array, legacy.data, target, format);
-    }
+    return out;
   }
+  Target<D> t;
+  t.grid = target;
+  return field_of<D>(load(path, array, time, false), t);
+}
+
+template <int D>
+VectorFieldData<D> read_vtk_field(const std::string& path, const VtkFieldOptions& options) {
+  require_vtk_path(path, options.time);
+  const Target<D> target = target_of<D>(path, options.resample_shape);
+  if (is_grid_file(path)) return read_vtk_field<D>(path, options.array, nullptr, options.time);
+  return field_of<D>(load(path, options.array, options.time, false), target);
+}
+
+VelocitySnapshots read_vtk_field_any(const std::string& path, const VtkFieldOptions& options) {
+  PARTRANS_REQUIRE(options.dimension == 0 || options.dimension == 2 || options.dimension == 3, ConfigError,
+                   fmt::format("{}: dimension must be 2 or 3, not {}", path, options.dimension));
+  require_vtk_path(path, options.time);
+  VelocitySnapshots out;
+  if (is_grid_file(path)) {
+    out.dimension = options.dimension ? options.dimension : vtk_grid_dimension(path);  // the header only
+    if (out.dimension == 2)
+      out.in_2d.push_back(read_vtk_field<2>(path, options));
+    else
+      out.in_3d.push_back(read_vtk_field<3>(path, options));
+    return out;
+  }
+  const Loaded in = load(path, options.array, options.time, false);
+  out.dimension = options.dimension ? options.dimension : dimension_of(in);
+  if (out.dimension == 2)
+    out.in_2d.push_back(field_of<2>(in, target_of<2>(path, options.resample_shape)));
+  else
+    out.in_3d.push_back(field_of<3>(in, target_of<3>(path, options.resample_shape)));
   return out;
+}
+
+int vtk_field_dimension(const std::string& path, const VtkFieldOptions& options) {
+  PARTRANS_REQUIRE(options.dimension == 0 || options.dimension == 2 || options.dimension == 3, ConfigError,
+                   fmt::format("{}: dimension must be 2 or 3, not {}", path, options.dimension));
+  if (options.dimension) return options.dimension;
+  require_vtk_path(path, options.time);
+  if (is_grid_file(path)) return vtk_grid_dimension(path);
+  if (has_extension(path, ".vts") && !is_foam_path(path)) {
+    // The header's WholeExtent: a single node along z is 2D, as dimension_of finds it.
+    require_readable(path);
+    detail::VtkMessages messages;  // before the reader: outlives it
+    auto reader = vtkSmartPointer<CheckedReader<vtkXMLStructuredGridReader>>::New();
+    messages.watch(static_cast<vtkXMLReader*>(reader.Get()));
+    reader->SetFileName(path.c_str());
+    detail::count_read(detail::ReadKind::header);
+    const int ok = reader->GetExecutive()->UpdateInformation();
+    vtkInformation* info = reader->GetOutputInformation(0);
+    if (!ok || reader->failed() || messages.has_errors() || !info ||
+        !info->Has(vtkStreamingDemandDrivenPipeline::WHOLE_EXTENT()))
+      throw IoError(fmt::format("{}: not a valid VTK StructuredGrid file ({})", path,
+                                messages.errors("could not read the file header")));
+    int ext[6];
+    info->Get(vtkStreamingDemandDrivenPipeline::WHOLE_EXTENT(), ext);
+    return ext[5] == ext[4] ? 2 : 3;
+  }
+  return dimension_of(load(path, options.array, options.time, true));  // a mesh: its points say
+}
+
+FieldMetadata probe_vtk_field(const std::string& path, const VtkFieldOptions& options) {
+  PARTRANS_REQUIRE(options.dimension == 0 || options.dimension == 2 || options.dimension == 3, ConfigError,
+                   fmt::format("{}: dimension must be 2 or 3, not {}", path, options.dimension));
+  require_vtk_path(path, options.time);
+  if (is_grid_file(path)) {
+    FieldMetadata m = vtk_grid_metadata(path, options.dimension);
+    if (!options.resample_shape.empty()) {
+      if (m.dimension == 2)
+        (void)target_of<2>(path, options.resample_shape);
+      else
+        (void)target_of<3>(path, options.resample_shape);
+    }
+    m.velocity = options.array;
+    return m;
+  }
+  const Loaded in = load(path, options.array, options.time, true);
+  const int d = options.dimension ? options.dimension : dimension_of(in);
+  if (d == 2) return metadata_of<2>(in, target_of<2>(path, options.resample_shape));
+  return metadata_of<3>(in, target_of<3>(path, options.resample_shape));
 }
 
 std::vector<double> openfoam_times(const std::string& case_path) {
@@ -717,5 +1005,7 @@ template VectorFieldData<2> read_vtk_field<2>(const std::string&, const std::str
                                               std::optional<double>);
 template VectorFieldData<3> read_vtk_field<3>(const std::string&, const std::string&, const ResampleGrid<3>*,
                                               std::optional<double>);
+template VectorFieldData<2> read_vtk_field<2>(const std::string&, const VtkFieldOptions&);
+template VectorFieldData<3> read_vtk_field<3>(const std::string&, const VtkFieldOptions&);
 
 }  // namespace partrans::io

@@ -28,10 +28,14 @@
 #include <vtkSmartPointer.h>
 #include <vtkStreamingDemandDrivenPipeline.h>
 #include <vtkXMLImageDataReader.h>
+#include <vtkXMLDataElement.h>
 #include <vtkXMLRectilinearGridReader.h>
 
 #include "detail/file_checks.hpp"
+#include "detail/metadata.hpp"
+#include "detail/read_counts.hpp"
 #include "detail/vtk_messages.hpp"
+#include "detail/vtk_xml_header.hpp"
 #include "partrans/core/error.hpp"
 
 namespace partrans::io {
@@ -99,6 +103,7 @@ public:
   /// complete (ends_with_closing_tag; after VTK's parse, whose messages are more precise
   /// when it does notice the truncation itself).
   void read_information() {
+    detail::count_read(detail::ReadKind::header);
     const int ok = reader_->GetExecutive()->UpdateInformation();
     check(ok, "could not read the file header");
     if (!ends_with_closing_tag(path_)) invalid("it does not end with </VTKFile>; truncated?");
@@ -119,6 +124,18 @@ public:
     return reader_->GetPointDataArraySelection()->ArrayExists(name.c_str()) != 0;
   }
 
+  /// Restricts the next read() to the coordinates (no point or cell data).
+  void select_none() {
+    reader_->GetPointDataArraySelection()->DisableAllArrays();
+    reader_->GetCellDataArraySelection()->DisableAllArrays();
+  }
+
+  /// The point arrays the header declares (after read_information()).
+  std::vector<ArrayInfo> declared_arrays() const { return detail::xml_point_arrays(reader_.Get(), format_name(format_)); }
+
+  /// The data set element of the parsed header (after read_information()).
+  vtkXMLDataElement* header_element() const { return detail::xml_data_set_element(reader_.Get(), format_name(format_)); }
+
   /// Restricts the next read() to point array `name` (no cell data).
   void select_only(const std::string& name) {
     reader_->GetPointDataArraySelection()->DisableAllArrays();
@@ -126,8 +143,10 @@ public:
     reader_->GetCellDataArraySelection()->DisableAllArrays();
   }
 
-  /// Reads the data; the output is a grid with consistent point arrays.
-  vtkDataSet* read() {
+  /// Reads the data (`kind`: geometry when every array is deselected); the output is a grid
+  /// with consistent point arrays.
+  vtkDataSet* read(detail::ReadKind kind = detail::ReadKind::data) {
+    detail::count_read(kind);
     const int ok = reader_->GetExecutive()->Update();
     check(ok, "could not read the data");
     auto* data = vtkDataSet::SafeDownCast(reader_->GetOutputDataObject(0));
@@ -300,6 +319,77 @@ std::vector<std::pair<std::string, int>> vtk_point_arrays(const std::string& pat
   return arrays_of(file.read()->GetPointData());
 }
 
+FieldMetadata vtk_grid_metadata(const std::string& path, int dimension) {
+  PARTRANS_REQUIRE(dimension == 0 || dimension == 2 || dimension == 3, ConfigError,
+                   fmt::format("vtk_grid_metadata: {}: dimension must be 0 (the file's), 2 or 3, not {}", path,
+                               dimension));
+  VtkGridFile file(path);
+  file.read_information();
+  const std::array<int, 6> ext = file.whole_extent();
+  const auto dims = dimensions(ext);
+  if (dims[0] < 1 || dims[1] < 1 || dims[2] < 1) file.invalid("empty WholeExtent");
+  const int d = dimension ? dimension : (dims[2] == 1 ? 2 : 3);
+  if (d == 2)
+    require_dimension<2>(file, dims);
+  else
+    require_dimension<3>(file, dims);
+
+  FieldMetadata m;
+  m.path = path;
+  m.dimension = d;
+  m.file_shape = {std::size_t(dims[0]), std::size_t(dims[1]), std::size_t(dims[2])};
+  m.arrays = file.declared_arrays();
+  m.snapshots = 1;
+  if (file.format() == Format::image_data) {
+    m.format = "vti";
+    m.format_text = "VTK ImageData";
+    check_image_attributes(file);
+    double origin[3] = {0, 0, 0}, spacing[3] = {1, 1, 1};
+    double direction[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1};
+    if (vtkXMLDataElement* e = file.header_element()) {
+      e->GetVectorAttribute("Origin", 3, origin);
+      e->GetVectorAttribute("Spacing", 3, spacing);
+      e->GetVectorAttribute("Direction", 9, direction);
+    }
+    for (int k = 0; k < 9; ++k)
+      if (direction[k] != (k % 4 == 0 ? 1.0 : 0.0))
+        file.invalid("the Direction matrix is not the identity; rotated images are not supported");
+    for (int a = 0; a < 3; ++a) {
+      const auto i = static_cast<std::size_t>(a);
+      const double first = origin[a] + ext[2 * i] * spacing[a];
+      const double last = origin[a] + ext[2 * i + 1] * spacing[a];
+      m.lower[i] = first;
+      m.upper[i] = last;
+      if (a >= d) continue;
+      if (!(spacing[a] > 0) || !std::isfinite(spacing[a]) || !std::isfinite(origin[a]))
+        file.invalid(fmt::format("axis {} has origin {} and spacing {}; expected a finite origin and "
+                                 "a positive spacing",
+                                 "xyz"[a], origin[a], spacing[a]));
+      if (!(last > first && std::isfinite(last) && std::isfinite(first)))
+        file.invalid(fmt::format("axis {} has origin {} and spacing {}, whose nodes round to the same or to "
+                                 "non-finite coordinates",
+                                 "xyz"[a], origin[a], spacing[a]));
+      m.axes[i] = detail::uniform_axis_metadata(first, last, m.file_shape[i]);
+    }
+  } else {
+    // The coordinates only: three short arrays, no point data.
+    m.format = "vtr";
+    m.format_text = "VTK RectilinearGrid";
+    file.select_none();
+    vtkDataSet* data = file.read(detail::ReadKind::geometry);
+    auto* rg = vtkRectilinearGrid::SafeDownCast(data);
+    if (!rg) file.invalid(fmt::format("unexpected data set type {}", data->GetClassName()));
+    if (d == 2)
+      detail::set_grid<2>(m, grid_of_rectilinear<2>(file, rg));
+    else
+      detail::set_grid<3>(m, grid_of_rectilinear<3>(file, rg));
+    double b[6];
+    rg->GetBounds(b);
+    for (std::size_t a = 0; a < 3; ++a) m.lower[a] = b[2 * a], m.upper[a] = b[2 * a + 1];
+  }
+  return m;
+}
+
 template <int D>
 GridData<D> read_vtk_grid(const std::string& path, const std::string& array, int components) {
   PARTRANS_REQUIRE(components >= 1, ConfigError,
@@ -315,6 +405,9 @@ GridData<D> read_vtk_grid(const std::string& path, const std::string& array, int
     throw IoError(fmt::format("{}: no point array '{}'; arrays present: {}", path, array,
                               present.empty() ? std::string("none") : present));
   }
+  const auto whole = dimensions(file.whole_extent());
+  detail::require_memory_for(path, double(whole[0]) * double(whole[1]) * double(whole[2]) * components,
+                             fmt::format("point array '{}' on a grid of {} nodes", array, shape_text(whole)));
   file.select_only(array);
   vtkDataSet* data = file.read();
 

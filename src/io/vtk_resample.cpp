@@ -79,6 +79,27 @@ double probe_plane_z(vtkDataSet* mesh, const std::string& where) {
   }
 }
 
+int mesh_dimension(vtkDataSet* mesh, const std::string& where) {
+  const MeshBounds m = bounds_of(mesh, where);
+  return m.b[5] - m.b[4] > 1e-9 * m.scale ? 3 : 2;
+}
+
+template <int D>
+Box<D> mesh_box(vtkDataSet* mesh, const std::string& where) {
+  const MeshBounds m = bounds_of(mesh, where);
+  const double tol = 1e-9 * m.scale;
+  Box<D> box;
+  for (int a = 0; a < D; ++a) {
+    const double extent = m.b[2 * a + 1] - m.b[2 * a];
+    PARTRANS_REQUIRE(extent > tol, IoError,
+                     fmt::format("{}: the mesh is flat along {} (extent {}); cannot resample it", where, "xyz"[a],
+                                 extent));
+    box.lower[a] = m.b[2 * a];
+    box.upper[a] = m.b[2 * a + 1];
+  }
+  return box;
+}
+
 template <int D>
 ResampleGrid<D> default_resample_grid(vtkDataSet* mesh, const std::string& where) {
   const MeshBounds m = bounds_of(mesh, where);
@@ -241,6 +262,8 @@ VectorFieldData<D> resample_point_array(vtkDataSet* mesh, vtkDataArray* values, 
 
 template double probe_plane_z<2>(vtkDataSet*, const std::string&);
 template double probe_plane_z<3>(vtkDataSet*, const std::string&);
+template Box<2> mesh_box<2>(vtkDataSet*, const std::string&);
+template Box<3> mesh_box<3>(vtkDataSet*, const std::string&);
 template ResampleGrid<2> default_resample_grid<2>(vtkDataSet*, const std::string&);
 template ResampleGrid<3> default_resample_grid<3>(vtkDataSet*, const std::string&);
 template VectorFieldData<2> resample_point_array<2>(vtkDataSet*, vtkDataArray*, const ResampleGrid<2>&,

@@ -12,6 +12,7 @@
 #include "case_text.hpp"
 #include "partrans/app/case_config.hpp"
 #include "partrans/core/error.hpp"
+#include "partrans/io/units.hpp"
 
 using partrans::ConfigError;
 using partrans::DiffusionMethod;
@@ -297,10 +298,11 @@ TEST(CaseFile, EveryNameOfEveryChoiceTableReadsAsItsValue) {
     EXPECT_EQ(read_case_file(path, {"seed.concentration.profile=gaussian"}).seed.concentration.profile,
               partrans::ProfileShape::gaussian);
     const auto others = dir.file("others.toml", small_swirl_case());
-    for (const auto& choice : partrans::profile_choices)
-      if (choice.value != partrans::ProfileShape::gaussian)
-        EXPECT_EQ(read_case_file(others, {"seed.concentration.profile=" + std::string(choice.name)}).seed.concentration.profile,
-                  choice.value);
+    for (const auto& choice : partrans::profile_choices) {
+      if (choice.value == partrans::ProfileShape::gaussian) continue;
+      const auto c = read_case_file(others, {"seed.concentration.profile=" + std::string(choice.name)});
+      EXPECT_EQ(c.seed.concentration.profile, choice.value);
+    }
     EXPECT_THAT(error_of(replace(small_swirl_case(), "\"cosine_bell\"", "\"bump\"")),
                 HasSubstr("seed.concentration.profile: 'bump' is not one of: " + partrans::choice_names(partrans::profile_choices)));
   }
@@ -388,4 +390,21 @@ TEST(CaseFile, EveryChoiceNameIsDocumented) {
   expect_documented(precision_choices);
   expect_documented(invalid_choices);
   expect_documented(face_choices);
+}
+
+TEST(CaseFile, EveryTimeUnitOfTheUnitTableIsACaseTimeUnit) {
+  // The case file and the readers take their time units from one table (units.hpp): each of
+  // its units other than PIV frames is a valid case.time_unit.
+  TempDir dir;
+  const auto path = dir.file("case.toml", replace(small_swirl_case(), "dimension = 2", "dimension = 2\nlength_unit = \"m\"\ntime_unit = \"s\""));
+  std::size_t tried = 0;
+  for (const auto& unit : partrans::io::time_units()) {
+    if (unit.frame) continue;
+    SCOPED_TRACE(std::string(unit.name));
+    EXPECT_EQ(read_case_file(path, {"case.time_unit=\"" + std::string(unit.name) + "\""}).time_unit, unit.name);
+    ++tried;
+  }
+  EXPECT_GE(tried, 10u);  // s, ms, us, µs, ns, min, h and their long names at least
+  EXPECT_THAT(error_of(replace(small_swirl_case(), "dimension = 2", "dimension = 2\nlength_unit = \"m\"\ntime_unit = \"fortnight\"")),
+              HasSubstr("case.time_unit: 'fortnight' is not a time unit"));
 }

@@ -201,3 +201,19 @@ TEST(Cli, InspectPrintsTheReportAndFailsCleanlyOnBadFiles) {
   EXPECT_EQ(std::count(r.output.begin(), r.output.end(), '\n'), 1) << r.output;
   EXPECT_FALSE(fs::exists(out));
 }
+
+// The figures of `partrans verify` are drawn into any output folder, one whose name holds a
+// single quote and a space included: the plotting script runs without a shell between.
+TEST(Cli, VerifyDrawsTheFiguresIntoAFolderNamedWithAQuoteAndASpace) {
+  TempDir dir;
+  const auto out = dir.path() / "it's verify";
+  std::string quoted = "'";  // for the shell that partrans_cli runs the command line with
+  for (const char c : out.string()) quoted += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  quoted += "'";
+  const auto r = partrans_cli("verify --quick --threads 2 --out " + quoted);
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_THAT(r.output, ::testing::Not(HasSubstr("partrans verify:"))) << r.output;
+  EXPECT_TRUE(fs::exists(out / "accuracy.csv"));
+  for (const char* png : {"convergence_rotation.png", "convergence_swirl.png", "maps_rotation.png", "maps_swirl.png"})
+    EXPECT_TRUE(fs::is_regular_file(out / png)) << png << "\n" << r.output;
+}

@@ -1,21 +1,49 @@
-# Installs partrans into a scratch prefix and builds tests/find_package against it.
-# Called by ctest with -DBINARY_DIR=<partrans build> -DSOURCE_DIR=<this folder>.
-set(prefix ${BINARY_DIR}/find_package_test/prefix)
-set(build ${BINARY_DIR}/find_package_test/build)
-file(REMOVE_RECURSE ${BINARY_DIR}/find_package_test)
-execute_process(COMMAND ${CMAKE_COMMAND} --install ${BINARY_DIR} --prefix ${prefix} RESULT_VARIABLE rc OUTPUT_QUIET)
-if(rc)
-  message(FATAL_ERROR "install failed: ${rc}")
-endif()
-execute_process(COMMAND ${CMAKE_COMMAND} -S ${SOURCE_DIR} -B ${build} -DCMAKE_PREFIX_PATH=${prefix} RESULT_VARIABLE rc)
+# Installs partrans into a scratch prefix, then builds and runs tests/find_package against it
+# and, when EXAMPLE_DIR is given, builds and runs that example the same way.
+# Called by ctest with -DBINARY_DIR=<partrans build> -DSOURCE_DIR=<this folder>
+# -DCOMPONENTS=<the components built, separated by commas> [-DEXAMPLE_DIR=<examples/07_cpp_api>].
+set(root ${BINARY_DIR}/find_package_test)
+set(prefix ${root}/prefix)
+file(REMOVE_RECURSE ${root})
+file(MAKE_DIRECTORY ${root})
+string(REPLACE "," ";" components "${COMPONENTS}")
+
+function(run what)
+  execute_process(COMMAND ${ARGN} RESULT_VARIABLE rc)
+  if(rc)
+    message(FATAL_ERROR "${what} failed: ${rc}")
+  endif()
+endfunction()
+
+run("install" ${CMAKE_COMMAND} --install ${BINARY_DIR} --prefix ${prefix})
+
+# The exported targets carry partrans's own compile flags nowhere.
+file(GLOB exports ${prefix}/lib*/cmake/partrans/partransTargets*.cmake)
+foreach(f IN LISTS exports)
+  file(READ ${f} text)
+  foreach(flag -march -ffp-contract -fno-math-errno -fno-trapping-math -Wno-psabi partrans_build_flags)
+    string(FIND "${text}" "${flag}" at)
+    if(NOT at EQUAL -1)
+      message(FATAL_ERROR "${f} exports ${flag}")
+    endif()
+  endforeach()
+endforeach()
+
+# Not through run(): the list of components must stay one argument.
+execute_process(COMMAND ${CMAKE_COMMAND} -S ${SOURCE_DIR} -B ${root}/build -DCMAKE_PREFIX_PATH=${prefix}
+                -DCMAKE_BUILD_TYPE=Release "-DFP_COMPONENTS=${components}" RESULT_VARIABLE rc)
 if(rc)
   message(FATAL_ERROR "configure against the installed package failed: ${rc}")
 endif()
-execute_process(COMMAND ${CMAKE_COMMAND} --build ${build} RESULT_VARIABLE rc)
-if(rc)
-  message(FATAL_ERROR "build against the installed package failed: ${rc}")
-endif()
-execute_process(COMMAND ${build}/fp RESULT_VARIABLE rc)
-if(rc)
-  message(FATAL_ERROR "the program built against the package failed: ${rc}")
+run("build against the installed package" ${CMAKE_COMMAND} --build ${root}/build)
+run("the program built against the package" ${root}/build/fp ${root})
+
+if(EXAMPLE_DIR)
+  run("configure ${EXAMPLE_DIR} against the installed package" ${CMAKE_COMMAND} -S ${EXAMPLE_DIR}
+      -B ${root}/example -DCMAKE_PREFIX_PATH=${prefix} -DCMAKE_BUILD_TYPE=Release)
+  run("build ${EXAMPLE_DIR}" ${CMAKE_COMMAND} --build ${root}/example)
+  run("the example ${EXAMPLE_DIR}" ${root}/example/cpp_api ${root}/example-out)
+  if(NOT EXISTS ${root}/example-out/concentration.vti)
+    message(FATAL_ERROR "the example wrote no ${root}/example-out/concentration.vti")
+  endif()
 endif()

@@ -12,3 +12,6 @@ vtk_module_autoinit(TARGETS test_vtk_field_reader MODULES ${VTK_LIBRARIES})
 partrans_test(test_piv_reader LIBS partrans_io GTest::gmock)
 partrans_test(test_units LIBS partrans_io GTest::gmock)
 partrans_test(test_velocity_reader LIBS partrans_io GTest::gmock)
+# Writes its VTK meshes and grids with VTK, to probe and read them back.
+partrans_test(test_format_registry LIBS partrans_io GTest::gmock ${VTK_LIBRARIES})
+vtk_module_autoinit(TARGETS test_format_registry MODULES ${VTK_LIBRARIES})

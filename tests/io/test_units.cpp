@@ -2,7 +2,9 @@
 
 #include <cmath>
 #include <limits>
+#include <set>
 #include <string>
+#include <string_view>
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -12,6 +14,11 @@
 
 using namespace partrans;
 using partrans::io::convert_units;
+using partrans::io::find_time_unit;
+using partrans::io::parse_time_unit;
+using partrans::io::time_scale;
+using partrans::io::time_units;
+using partrans::io::time_units_text;
 using partrans::io::is_pixel_based;
 using partrans::io::length_scale;
 using partrans::io::PixelCalibration;
@@ -246,4 +253,92 @@ TEST(ConvertUnits, RealOpenPivFilePixelsToMetres) {
   EXPECT_NEAR(d.grid.axis(1).spacing(), 16 * cal.metres_per_pixel, 1e-15);
   for (std::size_t k = 0; k < d.values.size(); ++k)
     EXPECT_NEAR(d.values[k], before.values[k] * cal.metres_per_pixel / cal.seconds_per_frame, 1e-15) << k;
+}
+
+TEST(TimeScale, EveryUnitOfTheTableInSeconds) {
+  EXPECT_DOUBLE_EQ(time_scale("s"), 1.0);
+  EXPECT_DOUBLE_EQ(time_scale("ms"), 1e-3);
+  EXPECT_DOUBLE_EQ(time_scale("us"), 1e-6);
+  EXPECT_DOUBLE_EQ(time_scale("\xc2\xb5s"), 1e-6);  // micro sign
+  EXPECT_DOUBLE_EQ(time_scale("\xce\xbcs"), 1e-6);  // Greek mu
+  EXPECT_DOUBLE_EQ(time_scale("ns"), 1e-9);
+  EXPECT_DOUBLE_EQ(time_scale("min"), 60.0);
+  EXPECT_DOUBLE_EQ(time_scale("h"), 3600.0);
+  EXPECT_DOUBLE_EQ(time_scale("day"), 86400.0);
+  EXPECT_DOUBLE_EQ(time_scale(" Seconds "), 1.0);
+  EXPECT_DOUBLE_EQ(time_scale("milliseconds"), 1e-3);
+  EXPECT_DOUBLE_EQ(time_scale("microsecond"), 1e-6);
+  EXPECT_DOUBLE_EQ(time_scale("nanoseconds"), 1e-9);
+  EXPECT_DOUBLE_EQ(time_scale("minutes"), 60.0);
+  EXPECT_DOUBLE_EQ(time_scale("hours"), 3600.0);
+  // Each spelling once, and every one its entry's length; velocities divide by the same table.
+  std::set<std::string_view> names;
+  for (const auto& u : time_units()) {
+    SCOPED_TRACE(std::string(u.name));
+    EXPECT_TRUE(names.insert(u.name).second) << "spelled twice";
+    ASSERT_TRUE(find_time_unit(std::string(u.name)));
+    EXPECT_EQ(find_time_unit(std::string(u.name))->seconds, u.seconds);
+    if (u.frame) {
+      EXPECT_THROW(time_scale(std::string(u.name)), ConfigError);
+      EXPECT_DOUBLE_EQ(time_scale(std::string(u.name), PixelCalibration{0, 2e-3}), 2e-3);
+      EXPECT_DOUBLE_EQ(velocity_scale("m/" + std::string(u.name), PixelCalibration{0, 2e-3}), 1 / 2e-3);
+    } else {
+      EXPECT_DOUBLE_EQ(time_scale(std::string(u.name)), u.seconds);
+      EXPECT_DOUBLE_EQ(velocity_scale("m/" + std::string(u.name)), 1 / u.seconds);
+      EXPECT_DOUBLE_EQ(velocity_scale("mm " + std::string(u.name) + "-1"), 1e-3 / u.seconds);
+    }
+  }
+}
+
+TEST(TimeScale, CfTimesSinceAnEpoch) {
+  EXPECT_DOUBLE_EQ(time_scale("seconds since 2000-01-01 00:00:00"), 1.0);
+  EXPECT_DOUBLE_EQ(time_scale("hours since 2000-01-01"), 3600.0);
+  EXPECT_DOUBLE_EQ(time_scale("days since 1970-01-01T00:00:00Z"), 86400.0);
+  const auto u = parse_time_unit("  Minutes   SINCE 2024-03-01 12:00:00Z ");
+  EXPECT_DOUBLE_EQ(u.seconds, 60.0);
+  EXPECT_EQ(u.epoch, "2024-03-01 12:00:00Z");  // as written
+  EXPECT_EQ(parse_time_unit("ms").epoch, "");
+  EXPECT_THAT([] { time_scale("seconds since"); }, ThrowsMessage<ConfigError>(HasSubstr("names no epoch")));
+  EXPECT_THAT([] { time_scale("fortnights since 2000-01-01"); },
+              ThrowsMessage<ConfigError>(HasSubstr("unknown time unit 'fortnights since 2000-01-01'")));
+  // Not a plain unit: a case file's time_unit takes none with an epoch.
+  EXPECT_FALSE(find_time_unit("seconds since 2000-01-01"));
+}
+
+TEST(TimeScale, UnknownUnitListsTheKnownOnes) {
+  EXPECT_THAT([] { time_scale("fortnight"); },
+              ThrowsMessage<ConfigError>(AllOf(StartsWith("time_scale: unknown time unit 'fortnight'"),
+                                               HasSubstr("s (sec, second), ms"), HasSubstr("ns (nanosecond)"),
+                                               HasSubstr("since EPOCH"))));
+  EXPECT_THAT([] { time_scale(""); }, ThrowsMessage<ConfigError>(HasSubstr("no time unit")));
+  EXPECT_THAT([] { time_scale("m/s"); }, ThrowsMessage<ConfigError>(HasSubstr("unknown time unit")));
+  EXPECT_THAT([] { time_scale("frame"); },
+              ThrowsMessage<ConfigError>(AllOf(HasSubstr("'frame' is in frames"), HasSubstr("field.frame_interval"))));
+  EXPECT_THAT(time_units_text(false), AllOf(HasSubstr("ns"), ::testing::Not(HasSubstr("frame"))));
+}
+
+TEST(TimeScale, WhatACaseAcceptsIsWhatTimeScaleAccepts) {
+  // The case file's [case] time_unit takes a spelling of time_units() that is not a frame
+  // (find_time_unit); time_scale takes exactly those without a calibration, and no other
+  // plain unit.
+  for (const auto& u : time_units()) {
+    const std::string name(u.name);
+    const bool case_accepts = find_time_unit(name) && !find_time_unit(name)->frame;
+    bool scale_accepts = true;
+    try {
+      (void)time_scale(name);
+    } catch (const ConfigError&) {
+      scale_accepts = false;
+    }
+    EXPECT_EQ(case_accepts, scale_accepts) << name;
+  }
+  for (const char* other : {"fortnight", "year", "Ms s", "sec/s", "px", "m"}) {
+    EXPECT_FALSE(find_time_unit(other)) << other;
+    EXPECT_THROW(time_scale(other), ConfigError) << other;
+  }
+  // Those the run's old table of seconds_per lacked, and the old case check took.
+  for (const char* unit : {"ns", "\xc2\xb5s", "\xce\xbcs", "us", "ms", "s", "min", "h"}) {
+    EXPECT_TRUE(find_time_unit(unit)) << unit;
+    EXPECT_GT(time_scale(unit), 0) << unit;
+  }
 }

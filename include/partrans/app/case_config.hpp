@@ -116,6 +116,7 @@ struct FieldConfig {
   double pixel_size = 0;           ///< length of a pixel, in case.length_unit (PIV in px)
   double frame_interval = 0;       ///< time between PIV frames, in case.time_unit
   std::string array = "U";
+  bool davis_zero_is_invalid = true;  ///< DaVis text exports: exact (0, 0) vectors are invalid
   InvalidNodes invalid = InvalidNodes::error;
   // both
   Interpolation interpolation = Interpolation::linear;  ///< gridded fields

@@ -36,4 +36,23 @@ struct VectorFieldData {
   std::string source;         ///< the file (and variable or array) it came from
 };
 
+/// The snapshots of one file in the dimension it holds: `dimension` says which of the two
+/// vectors is filled (the other is empty).
+struct VelocitySnapshots {
+  int dimension = 0;
+  std::vector<VectorFieldData<2>> in_2d;
+  std::vector<VectorFieldData<3>> in_3d;
+
+  template <int D>
+  std::vector<VectorFieldData<D>>& get() {
+    if constexpr (D == 2) return in_2d;
+    else return in_3d;
+  }
+  template <int D>
+  const std::vector<VectorFieldData<D>>& get() const {
+    if constexpr (D == 2) return in_2d;
+    else return in_3d;
+  }
+};
+
 }  // namespace partrans::io

@@ -43,6 +43,7 @@
 #include <vector>
 
 #include "partrans/io/field_data.hpp"
+#include "partrans/io/field_metadata.hpp"
 
 namespace partrans::io {
 
@@ -55,11 +56,27 @@ struct NetcdfVariables {
 /// read_netcdf finds them), else 2. Reads only the header and the coordinates' dimensions.
 int netcdf_dimension(const std::string& path, const NetcdfVariables& variables = {});
 
+/// What read_netcdf<dimension> would return, without reading the velocities: the header
+/// (nc_inq_*: dimensions, variables, attributes) and the 1D coordinate and time variables
+/// (their values give the axes and the snapshots' times). `dimension` 0 takes
+/// netcdf_dimension's. format "netcdf"; arrays: the numeric variables over the velocities'
+/// spatial dimensions (coordinates left out), 1 component each; velocity: the velocity
+/// variables' names ("u, v, w"); units and time unit as read_netcdf states them. Throws the
+/// IoError read_netcdf would throw about the header, the coordinates and the layout.
+FieldMetadata probe_netcdf(const std::string& path, const NetcdfVariables& variables = {}, int dimension = 0);
+
 /// Every time step of the velocity field, in the file's order, each with the grid (the same
 /// for all), values, validity, units, time and source ("PATH (variables 'u', 'v', time step
 /// 2 of 10)"); format "NetCDF (CF)".
 template <int D>
 std::vector<VectorFieldData<D>> read_netcdf(const std::string& path, const NetcdfVariables& variables = {});
+
+/// Time steps first .. first + count - 1 only (fewer when the file ends before): a partial
+/// read, each step read with its own nc_get_vara. ConfigError when `first` is not a step of the
+/// file or count is 0. IoError when the steps would not fit in the machine's memory.
+template <int D>
+std::vector<VectorFieldData<D>> read_netcdf(const std::string& path, const NetcdfVariables& variables,
+                                            std::size_t first, std::size_t count);
 
 /// Writes the snapshots (one grid, the same units) to a NetCDF-4 file following CF-1.8,
 /// atomically (a temporary in the same folder, renamed when complete): dimensions time

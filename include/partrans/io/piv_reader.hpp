@@ -60,10 +60,12 @@
 // name is an IoError "FILE: unknown PIV format ..." listing the known ones. Numbers are parsed
 // with std::from_chars, independent of the locale (a leading '+', "NaN" and "inf" allowed).
 // Each call reads the file anew and keeps no state: the functions are thread safe.
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "partrans/io/field_data.hpp"
+#include "partrans/io/field_metadata.hpp"
 
 namespace partrans::io {
 
@@ -83,6 +85,17 @@ const std::vector<std::string>& piv_formats();
 /// "csv"; otherwise a ".vec" extension -> "tsi". Throws IoError ("FILE:LINE: ") when the file
 /// cannot be read, is empty or matches none of them (listing the known formats).
 std::string detect_piv_format(const std::string& path);
+
+/// detect_piv_format from the first 64 KiB of the file only, without throwing: nullopt when
+/// the file cannot be read, is empty, or its first lines match none of the formats (a file
+/// whose header lies beyond 64 KiB of comments is left to detect_piv_format).
+std::optional<std::string> sniff_piv_format(const std::string& path);
+
+/// What read_piv(path, format, options) returns, as FieldMetadata: the file is read and its
+/// points put on their grid (the exports are small, and only the rows tell the grid of most
+/// formats). format: the PIV format name; one snapshot without time; arrays {"velocity", 2}.
+FieldMetadata probe_piv(const std::string& path, const std::string& format = "auto",
+                        const PivReadOptions& options = {});
 
 /// Reads a PIV export of the format detect_piv_format finds.
 VectorFieldData<2> read_piv(const std::string& path, const PivReadOptions& options = {});

@@ -5,15 +5,20 @@
 // Units are parsed case-insensitively (ASCII), with surrounding spaces ignored:
 //   lengths   m (meter, metre, ...), cm, mm, um (also µm, μm, micron), nm, km,
 //             px (also pixel, pixels, pix): needs a PixelCalibration;
-//   times     s (sec, second), ms, us (µs, μs), ns, min, h,
-//             frame (also frames, dt): the interval between the two images of a pair, needs a
-//             PixelCalibration;
+//   times     s (sec, secs, second, seconds), ms (msec, millisecond), us (µs, μs, usec,
+//             microsecond), ns (nsec, nanosecond), min (mins, minute), h (hr, hour),
+//             d (day), the long names also in the plural; frame (also frames, dt): the interval
+//             between the two images of a pair, needs a PixelCalibration. time_units() lists
+//             them: the one table for the denominators of velocities, time_scale() and the case
+//             file's [case] time_unit;
 //   velocities a length over a time: "m/s", "mm/s", "px/frame", "px/s", "m/frame", also written
 //             "m s-1", "m s^-1", "m.s-1" (CF conventions).
 // A unit in pixels or frames is converted with the calibration: metres = px * metres_per_pixel,
 // seconds = frames * seconds_per_frame. All functions are pure and thread safe.
 #include <optional>
+#include <span>
 #include <string>
+#include <string_view>
 
 #include "partrans/io/field_data.hpp"
 
@@ -35,6 +40,44 @@ double length_scale(const std::string& unit, std::optional<PixelCalibration> cal
 /// velocity_scale("px/frame", PixelCalibration{1e-5, 1e-3}) == 1e-2. Throws ConfigError as
 /// length_scale does, also for a frame-based unit without calibration.
 double velocity_scale(const std::string& unit, std::optional<PixelCalibration> calibration = std::nullopt);
+
+/// One spelling of a time unit (normalised: ASCII lower case) and its length in seconds; a
+/// `frame` unit is one PIV frame interval (`seconds` is 1 frame), converted with a
+/// PixelCalibration.
+struct TimeUnitSpelling {
+  std::string_view name;
+  double seconds;
+  bool frame;
+};
+
+/// Every time unit spelling time_scale() accepts, in the order of the table.
+std::span<const TimeUnitSpelling> time_units();
+
+/// The accepted time units in words, for messages ("s (sec, second), ms (millisecond), ...");
+/// without the frame units when `frames` is false.
+std::string time_units_text(bool frames = true);
+
+/// The entry of time_units() that `unit` spells (case-insensitive, spaces around ignored; no
+/// epoch), or nullopt. The case file's [case] time_unit must be one that is not a frame.
+std::optional<TimeUnitSpelling> find_time_unit(const std::string& unit);
+
+/// A time unit as a file or case states it: its length in seconds and, for a CF time
+/// "UNIT since EPOCH" ("hours since 2000-01-01 00:00:00"), the epoch as written.
+struct TimeUnit {
+  double seconds = 0;  ///< seconds per unit
+  std::string epoch;   ///< the text after "since" (case kept), empty when there is none
+};
+
+/// Parses a time unit: one of time_units() (case-insensitive, spaces around ignored),
+/// optionally followed by "since EPOCH" (CF). A frame unit needs `calibration` (its
+/// seconds_per_frame positive and finite). Throws ConfigError "time_scale: unknown time unit
+/// 'X'; known: ..." listing the accepted units, "time_scale: no time unit ..." for an empty
+/// one, and ConfigError as velocity_scale does for a frame unit without calibration.
+TimeUnit parse_time_unit(const std::string& unit, std::optional<PixelCalibration> calibration = std::nullopt);
+
+/// Seconds per `unit`: time_scale("ms") == 1e-3, time_scale("hours since 2000-01-01") == 3600,
+/// time_scale("frame", PixelCalibration{0, 2e-3}) == 2e-3. Throws as parse_time_unit.
+double time_scale(const std::string& unit, std::optional<PixelCalibration> calibration = std::nullopt);
 
 /// Whether a known length or velocity unit involves pixels or frames (and so needs a
 /// PixelCalibration to become SI). Throws ConfigError for an unknown unit.

@@ -71,6 +71,7 @@
 
 #include "partrans/core/vec.hpp"
 #include "partrans/io/field_data.hpp"
+#include "partrans/io/field_metadata.hpp"
 
 namespace partrans::io {
 
@@ -90,6 +91,45 @@ template <int D>
 VectorFieldData<D> read_vtk_field(const std::string& path, const std::string& array,
                                   const ResampleGrid<D>* target = nullptr,
                                   std::optional<double> time = std::nullopt);
+
+/// How the functions below read a VTK file or OpenFOAM case.
+struct VtkFieldOptions {
+  std::string array = "U";  ///< the point array (OpenFOAM: the field) of the velocity
+  /// Nodes per axis (one entry per dimension) of the uniform grid over the mesh's bounding box
+  /// (x, y in 2D) that a mesh or curvilinear grid is resampled onto; empty: the default grid.
+  /// The box is taken from the mesh in memory: the mesh is read once.
+  std::vector<std::size_t> resample_shape;
+  int dimension = 0;           ///< 2 or 3 to read as (probe_vtk_field, read_vtk_field_any); 0: the file's
+  std::optional<double> time;  ///< OpenFOAM: the time step (the latest when absent)
+};
+
+/// As read_vtk_field above, with a resampling grid of options.resample_shape nodes over the
+/// mesh's own bounding box (ConfigError when it has other than D entries).
+template <int D>
+VectorFieldData<D> read_vtk_field(const std::string& path, const VtkFieldOptions& options);
+
+/// The field of `path` read once, in the dimension its grid or mesh has (options.dimension
+/// when nonzero): 2 for a grid with a single node along z (.vti, .vtr: known from the XML
+/// header before the data is read) and for a mesh whose points all lie on one z, else 3.
+/// One snapshot. Throws as read_vtk_field.
+VelocitySnapshots read_vtk_field_any(const std::string& path, const VtkFieldOptions& options);
+
+/// What read_vtk_field_any would return, without reading the velocity: format (vti, vtr, vts,
+/// vtk, vtu, openfoam) and its words, dimension, the grid (the resampling grid for a mesh or
+/// curvilinear grid, with the mesh's point and cell counts), the bounding box, the point
+/// arrays (OpenFOAM: the fields of the time step, components from their class), one
+/// snapshot (OpenFOAM: its time in s, lengths in m, velocity unit from the field's
+/// dimensions). What it reads: .vti the XML header only; .vtr the header and the coordinate
+/// arrays; .vts and .vtu the header, then points and cells with every point and cell array
+/// deselected; OpenFOAM the case's listing and the internal mesh without fields; legacy .vtk
+/// the whole file (VTK's legacy readers cannot leave the arrays out). Throws the IoError the
+/// read would throw about the file, its grid or its dimension (not those about the array).
+FieldMetadata probe_vtk_field(const std::string& path, const VtkFieldOptions& options);
+
+/// The dimension read_vtk_field_any reads `path` in, from as little as it takes: the XML
+/// header of a .vti, .vtr or .vts (a single node along z is 2D), the points of a mesh
+/// (read without point data) otherwise; options.dimension when nonzero.
+int vtk_field_dimension(const std::string& path, const VtkFieldOptions& options);
 
 /// The times of the OpenFOAM case at `path` (a folder, marker file or system/controlDict)
 /// as vtkOpenFOAMReader lists its time folders, `0` included, in increasing order. IoError

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "partrans/core/grid/grid.hpp"
+#include "partrans/io/field_metadata.hpp"
 
 namespace partrans::io {
 
@@ -28,6 +29,14 @@ struct GridData {
 /// read.
 int vtk_grid_dimension(const std::string& path);
 
+/// What a .vti or .vtr file holds, without its point data: for ImageData the XML header only
+/// (WholeExtent, Origin, Spacing, Direction and the declared point arrays with their
+/// NumberOfComponents), for RectilinearGrid the header and the three coordinate arrays.
+/// `dimension` 0 takes the file's (2 when the z axis has a single node), 2 or 3 describes the
+/// grid read_vtk_grid<D> would read. format "vti" or "vtr"; one snapshot, no times or units.
+/// Throws the IoError read_vtk_grid would throw for the header and grid (not for the arrays).
+FieldMetadata vtk_grid_metadata(const std::string& path, int dimension = 0);
+
 /// Reads point array `array` of a .vti or .vtr file onto a D-dimensional grid. `components`
 /// is what the caller needs: D for a velocity (a 3-component array is accepted in 2D, its
 /// third component dropped) or 1 for a scalar; any array type is converted to double. Only
@@ -35,7 +44,9 @@ int vtk_grid_dimension(const std::string& path);
 /// for ImageData, Axis::from_nodes of the coordinates for RectilinearGrid. Throws IoError
 /// naming the file and, when the array is missing, listing the arrays present; when the
 /// file's dimension is not D (D = 3 needs at least 2 nodes on every axis); when the array has
-/// another number of components. ConfigError when components < 1.
+/// another number of components; when holding the array would need more than the machine's
+/// memory (a header claiming a huge extent fails before anything is allocated). ConfigError
+/// when components < 1.
 template <int D>
 GridData<D> read_vtk_grid(const std::string& path, const std::string& array, int components);
 

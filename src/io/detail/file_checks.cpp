@@ -7,6 +7,8 @@
 #include <string_view>
 #include <system_error>
 
+#include <unistd.h>
+
 #include <fmt/format.h>
 
 #include "partrans/core/error.hpp"
@@ -39,6 +41,18 @@ bool ends_with_closing_tag(const std::string& path) {
   const auto last = end.find_last_not_of(" \t\r\n");
   return last != std::string::npos && last + 1 >= tag.size() &&
          std::string_view(end).substr(last + 1 - tag.size(), tag.size()) == tag;
+}
+
+void require_memory_for(const std::string& path, double values, const std::string& what) {
+  const long pages = ::sysconf(_SC_PHYS_PAGES), page = ::sysconf(_SC_PAGE_SIZE);
+  if (pages <= 0 || page <= 0) return;  // unknown: let the allocation decide
+  const double memory = double(pages) * double(page);
+  const double needed = 2 * values * double(sizeof(double));
+  constexpr double gib = 1024.0 * 1024.0 * 1024.0;
+  PARTRANS_REQUIRE(needed <= memory, IoError,
+                   fmt::format("{}: {} needs about {:.3g} GiB, more than the {:.3g} GiB of memory of this machine; is "
+                               "the header right?",
+                               path, what, needed / gib, memory / gib));
 }
 
 }  // namespace partrans::io::detail

@@ -13,4 +13,11 @@ void require_readable(const std::string& path);
 /// coordinates and no error.
 bool ends_with_closing_tag(const std::string& path);
 
+/// Throws IoError "PATH: WHAT needs about N GiB, more than the M GiB of memory of this
+/// machine; ..." when `values` doubles, held twice (the library's copy and ours), would not fit
+/// in the machine's physical memory: a header that claims a grid larger than any that could be
+/// read fails before anything is allocated. `values` is a double so that no product of
+/// extents overflows.
+void require_memory_for(const std::string& path, double values, const std::string& what);
+
 }  // namespace partrans::io::detail

@@ -17,6 +17,16 @@ namespace partrans::io::detail {
 template <int D>
 double probe_plane_z(vtkDataSet* mesh, const std::string& where);
 
+/// 2 when the mesh's points all lie on one z (within 1e-9 of the mesh's size), else 3: the
+/// dimension a mesh is read in unless told otherwise. IoError starting with `where` when the
+/// mesh has no points or non-finite coordinates.
+int mesh_dimension(vtkDataSet* mesh, const std::string& where);
+
+/// The mesh's bounding box along the first D axes: the box of a resampling grid given by its
+/// shape alone. IoError starting with `where` when the mesh is flat along one of them.
+template <int D>
+Box<D> mesh_box(vtkDataSet* mesh, const std::string& where);
+
 /// The default grid of a mesh (vtk_field_reader.hpp): its bounding box along the first D
 /// axes, spaced by the median cell edge projected onto them. IoError starting with `where`
 /// when the mesh has no cells, no edge of non-zero length or a flat box, or when the grid

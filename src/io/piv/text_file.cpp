@@ -11,6 +11,7 @@
 
 #include <fmt/format.h>
 
+#include "detail/read_counts.hpp"
 #include "partrans/core/error.hpp"
 
 namespace partrans::io::piv {
@@ -21,7 +22,9 @@ bool is_space(char c) { return c == ' ' || c == '\t' || c == '\r' || c == '\v' |
 
 }  // namespace
 
-TextFile::TextFile(std::string path) : path_(std::move(path)) {
+TextFile::TextFile(std::string path) : TextFile(std::move(path), std::string::npos) {}
+
+TextFile::TextFile(std::string path, std::size_t max_bytes) : path_(std::move(path)) {
   std::error_code ec;
   PARTRANS_REQUIRE(!std::filesystem::is_directory(path_, ec), IoError, path_ + ": cannot open file (it is a folder)");
   errno = 0;
@@ -32,16 +35,29 @@ TextFile::TextFile(std::string path) : path_(std::move(path)) {
         code ? fmt::format("{}: cannot open file ({})", path_, std::error_code(code, std::generic_category()).message())
              : path_ + ": cannot open file");
   }
-  std::ostringstream buffer;
-  buffer << in.rdbuf();
-  PARTRANS_REQUIRE(!in.bad(), IoError, path_ + ": cannot read file");
-  text_ = std::move(buffer).str();
+  bool cut = false;
+  if (max_bytes == std::string::npos) {
+    detail::count_read(detail::ReadKind::data);
+    std::ostringstream buffer;
+    buffer << in.rdbuf();
+    PARTRANS_REQUIRE(!in.bad(), IoError, path_ + ": cannot read file");
+    text_ = std::move(buffer).str();
+  } else {
+    detail::count_read(detail::ReadKind::header);
+    text_.resize(max_bytes + 1);
+    in.read(text_.data(), static_cast<std::streamsize>(text_.size()));
+    PARTRANS_REQUIRE(!in.bad(), IoError, path_ + ": cannot read file");
+    text_.resize(static_cast<std::size_t>(in.gcount()));
+    cut = text_.size() > max_bytes;
+    if (cut) text_.resize(max_bytes);
+  }
 
   std::string_view rest(text_);
   if (rest.starts_with("\xEF\xBB\xBF")) rest.remove_prefix(3);
   while (!rest.empty()) {
     const auto end = rest.find('\n');
     std::string_view line = rest.substr(0, end);
+    if (end == std::string_view::npos && cut) break;  // a line the head cuts
     if (line.ends_with('\r')) line.remove_suffix(1);
     lines_.push_back(line);
     if (end == std::string_view::npos) break;

@@ -17,6 +17,9 @@ public:
   /// Reads `path`; IoError "PATH: cannot open file (...)" when it cannot, and
   /// "PATH:1: empty file; expected ..." when it holds nothing but white space.
   explicit TextFile(std::string path);
+  /// Only the first `max_bytes` bytes of `path` (a line cut there is dropped unless it is the
+  /// file's last), for telling the format from its first lines.
+  TextFile(std::string path, std::size_t max_bytes);
 
   const std::string& path() const { return path_; }
   std::size_t line_count() const { return lines_.size(); }

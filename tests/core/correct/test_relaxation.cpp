@@ -84,7 +84,7 @@ TEST(Relaxation, BeatsFrozenWeightsAtHalfPeriodOnASwirlWithAGradientError) {
 
   const Grid<2> grid = Grid<2>::uniform(swirl.domain(), {101, 101});
   const auto exact = trace_back_reference<2>(swirl, bell, GridTargets<2>{grid}, 0.0, 0.5 * T, T / 2000);
-  ReconstructionOptions ro;
+  ReconstructionOptions<2> ro;
   ro.epsilon = 1.5 * h;
   ro.method = Method::relax;
   const double relaxed = error_norms(reconstruct<2>(tr.particles(), GridTargets<2>{grid}, ro).concentration, exact).l2;

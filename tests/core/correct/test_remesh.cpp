@@ -410,7 +410,7 @@ TEST(Remesh, SolidBodyRotationReturnsTheGaussianHill) {
   }
   const double node_error = std::sqrt(num / den);
   const Grid<2> g = Grid<2>::uniform(box, {101, 101});
-  ReconstructionOptions ro;
+  ReconstructionOptions<2> ro;
   ro.epsilon = 1.5 * h;
   const auto c1 = reconstruct<2>(end, GridTargets<2>{g}, ro).concentration;
   num = den = 0;

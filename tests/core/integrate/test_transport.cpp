@@ -210,7 +210,7 @@ TEST(Transport, SolidBodyRotationReturnsTheGaussianHill) {
   seed_lattice<2>(ps, box, h, hill);
   const Grid<2> g = Grid<2>::uniform(box, {101, 101});
   auto field = [&](const ParticleStore<2>& p, Method m) {
-    ReconstructionOptions o;
+    ReconstructionOptions<2> o;
     o.method = m;
     o.epsilon = 1.5 * h;
     return reconstruct<2>(p, GridTargets<2>{g}, o).concentration;

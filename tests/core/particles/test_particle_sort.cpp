@@ -177,7 +177,7 @@ TEST(ParticleSorter, ReconstructionIsUnchangedToRoundOff) {
   const Grid<2> g = Grid<2>::uniform(unit_box<2>(), {41, 41});
   for (Method m : {Method::plain, Method::rsf, Method::rsf_relax})
     for (VolumeSource v : {VolumeSource::particle, VolumeSource::kernel}) {
-      ReconstructionOptions o;
+      ReconstructionOptions<2> o;
       o.method = m;
       o.volumes = v;
       o.epsilon = 1.5 / 60;

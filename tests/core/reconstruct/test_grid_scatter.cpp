@@ -38,8 +38,8 @@ ParticleStore<D> cloud(const Box<D>& box, double margin, std::size_t n, std::mt1
 }
 
 template <int D, class K>
-Sums<D> scatter(const ParticleStore<D>& ps, const Grid<D>& g, double eps, std::array<bool, 3> periodic = {},
-                std::array<double, 3> period = {}) {
+Sums<D> scatter(const ParticleStore<D>& ps, const Grid<D>& g, double eps, std::array<bool, D> periodic = {},
+                std::array<double, D> period = {}) {
   Sums<D> s;
   scatter_to_grid<D, K>(
       ps, g, eps, periodic, period, [&](std::size_t p) { return ps.weight[p]; },
@@ -48,8 +48,8 @@ Sums<D> scatter(const ParticleStore<D>& ps, const Grid<D>& g, double eps, std::a
 }
 
 template <int D, class K>
-Sums<D> all_pairs(const ParticleStore<D>& ps, const Grid<D>& g, double eps, std::array<bool, 3> periodic = {},
-                  std::array<double, 3> period = {}) {
+Sums<D> all_pairs(const ParticleStore<D>& ps, const Grid<D>& g, double eps, std::array<bool, D> periodic = {},
+                  std::array<double, D> period = {}) {
   Sums<D> s{std::vector<double>(g.node_count(), 0.0), std::vector<double>(g.node_count(), 0.0)};
   for (std::size_t i = 0; i < g.node_count(); ++i) {
     const Vec<D> x = g.node(i);

@@ -39,8 +39,8 @@ ParticleStore<D> irregular_cloud(const Box<D>& box, double h, double c, std::mt1
 }
 
 template <int D>
-ReconstructionOptions options(Method m, KernelType k, double eps) {
-  ReconstructionOptions o;
+ReconstructionOptions<D> options(Method m, KernelType k, double eps) {
+  ReconstructionOptions<D> o;
   o.method = m;
   o.kernel = k;
   o.epsilon = eps;
@@ -190,8 +190,8 @@ TEST(Reconstruction, PeriodicImagesAcrossTheBoundary) {
   for (Method m : {Method::plain, Method::rsf}) {
     auto o = options<2>(m, KernelType::m4, 1.5 * h);
     const auto ref = reconstruct<2>(ghosts, GridTargets<2>{g}, o);
-    o.periodic = {true, false, false};
-    o.period = {1, 0, 0};
+    o.periodic = {true, false};
+    o.period = {1, 0};
     const auto per = reconstruct<2>(ps, GridTargets<2>{g}, o);
     for (std::size_t i = 0; i < g.node_count(); ++i) {
       ASSERT_NEAR(per.concentration[i], ref.concentration[i], 1e-14);
@@ -205,8 +205,8 @@ TEST(Reconstruction, PeriodicImagesAcrossTheBoundary) {
   ParticleStore<2> flat;
   seed_lattice<2>(flat, box, h, [](const Vec<2>&) { return 1.0; });
   auto o = options<2>(Method::plain, KernelType::m4, 1.5 * h);
-  o.periodic = {true, false, false};
-  o.period = {1, 0, 0};
+  o.periodic = {true, false};
+  o.period = {1, 0};
   const auto r = reconstruct<2>(flat, PointTargets<2>{{{0.0, 0.5}, {1.0, 0.5}}}, o);
   EXPECT_NEAR(r.concentration[0], 1.0, 5e-3);  // as in the interior
   EXPECT_NEAR(r.concentration[1], 1.0, 5e-3);
@@ -341,7 +341,7 @@ TEST(Reconstruction, RsfIsSecondOrderPlainStopsAtTheLatticeSumFloor) {
       const double h = 1.0 / (25 << k);
       ParticleStore<2> ps;
       seed_lattice<2>(ps, box, h, hill);
-      ReconstructionOptions ro;
+      ReconstructionOptions<2> ro;
       ro.kernel = kernel;
       ro.epsilon = 1.5 * h;
       for (Method method : {Method::plain, Method::rsf}) {
@@ -383,7 +383,7 @@ TEST(Reconstruction, KernelEstimatedVolumesForRsf) {
   for (int i = 0; i < 50; ++i)
     for (int j = 0; j < 50; ++j)
       cloud.add({(i + 0.5 + jitter(rng)) * h, (j + 0.5 + jitter(rng)) * h}, 1.0 /* unknown: not used */, 2.5);
-  ReconstructionOptions ro;
+  ReconstructionOptions<2> ro;
   ro.method = Method::rsf;
   ro.volumes = VolumeSource::kernel;
   ro.epsilon = 1.5 * h;

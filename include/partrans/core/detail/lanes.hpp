@@ -1,7 +1,7 @@
 #pragma once
 // A block of points handled as one value per quantity: a vector register of doubles (8 with
 // AVX-512, 4 with AVX, 2 otherwise) or of indices, through the GCC/Clang vector extensions.
-// The gridded RK4 step (grid_field.hpp) runs its points through the arithmetic in these,
+// The gridded RK4 step (grid_lanes.hpp) runs its points through the arithmetic in these,
 // so that each quantity of a block stays in a register instead of going through an array in
 // memory between loops; the scatter (grid_scatter.hpp) runs a row of nodes through them.
 // Every operation is the scalar operation lane by lane (+, -, *, /, square roots, fused
@@ -149,7 +149,7 @@ inline Real fma(const Real& a, const Real& b, const Real& c) {
 inline Real fma(double a, const Real& b, const Real& c) { return fma(splat(a), b, c); }
 
 /// base[at[q]] in lane q, converted to double (base may hold float). A gather instruction
-/// was slower than these loads on the processor measured (docs/performance.md).
+/// was slower than these loads on the processor measured (docs/dev/performance-history.md).
 template <class T>
 inline Real gather(const T* base, const Index& at) {
   return from_lanes<Real>([&](int q) { return static_cast<double>(base[at[q]]); });
@@ -175,7 +175,7 @@ inline Real widen(const Floats8& eight) {
 /// permute per vector takes the even and the odd values out. Each load reads exactly the
 /// pair. A masked load of a lane's whole row followed by a transpose in registers (22
 /// shuffles per row of 6 values, against 6 permutes here) stalled on the processor measured
-/// when the row was not in the first-level cache (docs/performance.md, bench_rows.cpp).
+/// when the row was not in the first-level cache (docs/dev/performance-history.md, bench_rows.cpp).
 template <class T>
 inline std::array<Real, 2> gather_pair(const T* base, const Index& at) {
   std::array<Real, 2> out;

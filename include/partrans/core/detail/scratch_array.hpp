@@ -4,7 +4,8 @@
 // serial pass over the whole array. On Linux an array of 2 MiB or more is aligned to 2 MiB and
 // advised as transparent huge pages, so that touching it for the first time costs one page
 // fault per 2 MiB instead of one per 4 KiB: a list of 10^7 entries is 80 MB, 20 000 small
-// faults, which took 0.2 s per reconstruction on the virtual machine of docs/performance.md.
+// faults, which took 0.2 s per reconstruction on the machine of docs/performance.md (the
+// measurement: docs/dev/performance-history.md).
 // Where the kernel gives no huge pages the advice is ignored and the array works the same.
 #include <cstddef>
 #include <cstdlib>

@@ -35,6 +35,7 @@
 #include "partrans/core/error.hpp"
 #include "partrans/core/kernels/kernels.hpp"
 #include "partrans/core/detail/lanes.hpp"
+#include "partrans/core/detail/periodic_images.hpp"
 #include "partrans/core/integrate/mass_ledger.hpp"
 #include "partrans/core/particles/particles.hpp"
 
@@ -269,17 +270,14 @@ double pse_exchange(ParticleStore<D>& particles, const Box<D>& domain,
   work.cells.rebuild(particles.positions(), 0.5 * radius);
   const CellList<D>& cells = work.cells;
   const auto n = static_cast<std::ptrdiff_t>(np);
+  const detail::PeriodicImages<D> images(periodic);
 #pragma omp parallel for schedule(dynamic, 256)
   for (std::ptrdiff_t i = 0; i < n; ++i) {
     const auto p = static_cast<std::size_t>(i);
     const Vec<D> xp = particles.point(p);
     const double vp = volume[p], gp = particles.weight[p];
     double s = 0, r = 0;
-    std::array<int, D> lo{}, hi{};
-    for (int a = 0; a < D; ++a)
-      if (periodic[a]) lo[a] = -1, hi[a] = 1;
-    std::array<int, D> shift = lo;
-    for (;;) {
+    images.for_each([&](const std::array<int, D>& shift) {
       Vec<D> xs = xp;
       for (int a = 0; a < D; ++a) xs[a] += shift[a] * domain.extent(a);
       cells.for_each_near(xs, radius, [&](std::size_t q) {
@@ -299,13 +297,7 @@ double pse_exchange(ParticleStore<D>& particles, const Box<D>& domain,
         s += (vp * particles.weight[q] - volume[q] * gp) * eta;
         r += volume[q] * eta;
       });
-      int a = 0;
-      for (; a < D; ++a) {
-        if (++shift[a] <= hi[a]) break;
-        shift[a] = lo[a];
-      }
-      if (a == D) break;
-    }
+    });
     sum[p] = s;
     rate[p] = r;
   }

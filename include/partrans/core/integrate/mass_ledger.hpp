@@ -3,6 +3,7 @@
 // booked in one account, with compensated sums, so that
 //   initial + injected - outflow - invalid + relax + remesh - in_domain
 // closes to round-off at every step.
+#include <algorithm>
 #include <cmath>
 #include <vector>
 

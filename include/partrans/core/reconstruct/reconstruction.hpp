@@ -22,6 +22,7 @@
 #include "partrans/core/choice.hpp"
 #include "partrans/core/particles/cell_list.hpp"
 #include "partrans/core/grid/grid.hpp"
+#include "partrans/core/detail/periodic_images.hpp"
 #include "partrans/core/reconstruct/grid_scatter.hpp"
 #include "partrans/core/kernels/kernels.hpp"
 #include "partrans/core/particles/particles.hpp"
@@ -52,14 +53,15 @@ inline constexpr std::array<Choice<VolumeSource>, 2> volume_source_choices = {{
     {"kernel", VolumeSource::kernel, "estimated from the particle distribution, 1 / sum_q zeta(x_p - x_q)"},
 }};
 
+template <int D>
 struct ReconstructionOptions {
   Method method = Method::plain;
   VolumeSource volumes = VolumeSource::particle;  ///< for rsf and rsf+relax
   KernelType kernel = KernelType::m4;
   double epsilon = 0;      ///< smoothing length eps (length), > 0
   double rsf_floor = 0.05; ///< minimum denominator for rsf, relative to full coverage (1)
-  std::array<bool, 3> periodic{};  ///< periodic axes (first D used), period from `domain`
-  std::array<double, 3> period{};
+  std::array<bool, D> periodic{};  ///< periodic axes
+  std::array<double, D> period{};  ///< the period along each periodic axis
   /// false: `plain` and `relax` leave `density` empty and, onto a grid, skip the particles
   /// that carry no tracer (the concentration keeps its bits): for a time average, which needs
   /// only the concentration. The rsf methods divide by the density and always compute it.
@@ -77,11 +79,12 @@ namespace detail {
 /// gathering per target in the cell list's fixed order (thread-count independent).
 template <int D, class K, class Targets, class A, class B>
 void gather(const ParticleStore<D>& particles, const CellList<D>& cells, const Targets& targets,
-            const ReconstructionOptions& opt, A&& a, B&& b, std::vector<double>& num, std::vector<double>& den) {
+            const ReconstructionOptions<D>& opt, A&& a, B&& b, std::vector<double>& num, std::vector<double>& den) {
   const double radius = K::support * opt.epsilon;
   const auto n = static_cast<std::ptrdiff_t>(targets.size());
   num.resize(targets.size());  // every value is assigned below
   den.resize(targets.size());
+  const PeriodicImages<D> images(opt.periodic);
 #pragma omp parallel for schedule(dynamic, 256)
   for (std::ptrdiff_t i = 0; i < n; ++i) {
     const Vec<D> x = targets.point(static_cast<std::size_t>(i));
@@ -97,21 +100,11 @@ void gather(const ParticleStore<D>& particles, const CellList<D>& cells, const T
       });
     };
     // Periodic images of the target point that lie within the support of a boundary.
-    std::array<int, D> lo_shift{}, hi_shift{};
-    for (int k = 0; k < D; ++k)
-      if (opt.periodic[k]) lo_shift[k] = -1, hi_shift[k] = 1;
-    std::array<int, D> s = lo_shift;
-    for (;;) {
+    images.for_each([&](const std::array<int, D>& s) {
       Vec<D> xi = x;
       for (int k = 0; k < D; ++k) xi[k] += s[k] * opt.period[k];
       add_near(xi);
-      int k = 0;
-      for (; k < D; ++k) {
-        if (++s[k] <= hi_shift[k]) break;
-        s[k] = lo_shift[k];
-      }
-      if (k == D) break;
-    }
+    });
     num[i] = sn;
     den[i] = sd;
   }
@@ -154,7 +147,7 @@ struct is_grid_targets<GridTargets<D>> : std::true_type {};
 /// reconstructions onto one grid (a time average, outputs) then allocate nothing, and the
 /// memory of large grids is not handed back and faulted in again at every call.
 template <int D, class Targets>
-void reconstruct_into(const ParticleStore<D>& particles, const Targets& targets, const ReconstructionOptions& opt,
+void reconstruct_into(const ParticleStore<D>& particles, const Targets& targets, const ReconstructionOptions<D>& opt,
                       Reconstruction& out) {
   PARTRANS_REQUIRE(opt.epsilon > 0, ConfigError, "reconstruct: epsilon must be positive");
   with_kernel(opt.kernel, [&](auto kernel) {
@@ -209,7 +202,7 @@ void reconstruct_into(const ParticleStore<D>& particles, const Targets& targets,
 /// Reconstructs at `targets.size()` points given by `targets.point(i)` (a Vec<D>).
 template <int D, class Targets>
 Reconstruction reconstruct(const ParticleStore<D>& particles, const Targets& targets,
-                           const ReconstructionOptions& opt) {
+                           const ReconstructionOptions<D>& opt) {
   Reconstruction out;
   reconstruct_into<D>(particles, targets, opt, out);
   return out;
