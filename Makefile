@@ -27,7 +27,7 @@ demo: build
 	@bash examples/04_jet_in_crossflow/run.sh --methods "plain rsf rsf+relax remesh"
 
 # Benchmarks and their peers (SciPy, PySPH): build/bench/results.json and the tables of
-# docs/performance.md (bench/run_bench.py; about 8 minutes on 2 cores, best on an idle machine).
+# docs/performance.md (bench/run_bench.py; about 10 minutes on 2 cores, best on an idle machine).
 bench: build
 	@/usr/bin/python3 bench/run_bench.py --build-dir $(BUILD_DIR)
 

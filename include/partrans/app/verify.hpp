@@ -11,7 +11,7 @@ struct VerifyOptions {
   bool quick = false;     ///< a subset that runs in under a minute on 2 cores
   std::string out = "verify";
   int threads = 0;        ///< 0: OpenMP's default
-  bool plots = true;      ///< run scripts/plot_accuracy.py with /usr/bin/python3 afterwards
+  bool plots = true;      ///< run plot_accuracy.py afterwards (Python: PARTRANS_PYTHON, verify.cpp)
   bool quiet = false;
 };
 
