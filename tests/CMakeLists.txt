@@ -52,5 +52,8 @@ set(find_package_args -DBINARY_DIR=${PROJECT_BINARY_DIR} -DSOURCE_DIR=${CMAKE_CU
 if(PARTRANS_BUILD_IO)
   list(APPEND find_package_args -DEXAMPLE_DIR=${PROJECT_SOURCE_DIR}/examples/07_cpp_api)
 endif()
+if(PARTRANS_SANITIZE)
+  list(APPEND find_package_args -DSANITIZE=ON)
+endif()
 add_test(NAME find_package COMMAND ${CMAKE_COMMAND} ${find_package_args}
          -P ${CMAKE_CURRENT_SOURCE_DIR}/find_package/run.cmake)

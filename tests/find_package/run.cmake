@@ -1,12 +1,19 @@
 # Installs partrans into a scratch prefix, then builds and runs tests/find_package against it
 # and, when EXAMPLE_DIR is given, builds and runs that example the same way.
 # Called by ctest with -DBINARY_DIR=<partrans build> -DSOURCE_DIR=<this folder>
-# -DCOMPONENTS=<the components built, separated by commas> [-DEXAMPLE_DIR=<examples/07_cpp_api>].
+# -DCOMPONENTS=<the components built, separated by commas> [-DEXAMPLE_DIR=<examples/07_cpp_api>]
+# [-DSANITIZE=ON: partrans was built with the sanitizers, whose runtime its static libraries
+# need, so the consumers are compiled and linked with them too].
 set(root ${BINARY_DIR}/find_package_test)
 set(prefix ${root}/prefix)
 file(REMOVE_RECURSE ${root})
 file(MAKE_DIRECTORY ${root})
 string(REPLACE "," ";" components "${COMPONENTS}")
+set(consumer_flags)
+if(SANITIZE)
+  set(consumer_flags "-DCMAKE_CXX_FLAGS=-fsanitize=address,undefined"
+                     "-DCMAKE_EXE_LINKER_FLAGS=-fsanitize=address,undefined")
+endif()
 
 function(run what)
   execute_process(COMMAND ${ARGN} RESULT_VARIABLE rc)
@@ -31,7 +38,7 @@ endforeach()
 
 # Not through run(): the list of components must stay one argument.
 execute_process(COMMAND ${CMAKE_COMMAND} -S ${SOURCE_DIR} -B ${root}/build -DCMAKE_PREFIX_PATH=${prefix}
-                -DCMAKE_BUILD_TYPE=Release "-DFP_COMPONENTS=${components}" RESULT_VARIABLE rc)
+                -DCMAKE_BUILD_TYPE=Release "-DFP_COMPONENTS=${components}" ${consumer_flags} RESULT_VARIABLE rc)
 if(rc)
   message(FATAL_ERROR "configure against the installed package failed: ${rc}")
 endif()
@@ -40,7 +47,7 @@ run("the program built against the package" ${root}/build/fp ${root})
 
 if(EXAMPLE_DIR)
   run("configure ${EXAMPLE_DIR} against the installed package" ${CMAKE_COMMAND} -S ${EXAMPLE_DIR}
-      -B ${root}/example -DCMAKE_PREFIX_PATH=${prefix} -DCMAKE_BUILD_TYPE=Release)
+      -B ${root}/example -DCMAKE_PREFIX_PATH=${prefix} -DCMAKE_BUILD_TYPE=Release ${consumer_flags})
   run("build ${EXAMPLE_DIR}" ${CMAKE_COMMAND} --build ${root}/example)
   run("the example ${EXAMPLE_DIR}" ${root}/example/cpp_api ${root}/example-out)
   if(NOT EXISTS ${root}/example-out/concentration.vti)
