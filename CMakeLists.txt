@@ -46,6 +46,7 @@ include(PartransWarnings)
 
 find_package(OpenMP REQUIRED COMPONENTS CXX)
 find_package(fmt REQUIRED)
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)  # the small moment systems of the mls reconstruction
 # The VTK modules partrans_io uses; the package configuration file asks for the same ones.
 set(PARTRANS_VTK_COMPONENTS CommonCore CommonDataModel IOXML IOLegacy IOGeometry FiltersCore)
 if(PARTRANS_WITH_FFTW OR PARTRANS_BUILD_IO)
@@ -69,7 +70,7 @@ set_target_properties(partrans_core PROPERTIES EXPORT_NAME core)
 target_include_directories(partrans_core INTERFACE
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_compile_features(partrans_core INTERFACE cxx_std_20)
-target_link_libraries(partrans_core INTERFACE fmt::fmt OpenMP::OpenMP_CXX
+target_link_libraries(partrans_core INTERFACE fmt::fmt OpenMP::OpenMP_CXX Eigen3::Eigen
   $<BUILD_INTERFACE:partrans_build_flags> $<BUILD_INTERFACE:partrans_core_flags>)
 
 add_subdirectory(src/core)

@@ -119,6 +119,9 @@ void ReconstructPlainM4(benchmark::State& s) { run(s, Method::plain, KernelType:
 void ReconstructRsfM4(benchmark::State& s) { run(s, Method::rsf, KernelType::m4); }
 void ReconstructPlainWendlandC2(benchmark::State& s) { run(s, Method::plain, KernelType::wendland_c2); }
 void ReconstructRsfWendlandC2(benchmark::State& s) { run(s, Method::rsf, KernelType::wendland_c2); }
+// The consistent orders gather per node and solve a 4x4 or 10x10 system there.
+void ReconstructMls1M4(benchmark::State& s) { run(s, Method::mls1, KernelType::m4); }
+void ReconstructMls2M4(benchmark::State& s) { run(s, Method::mls2, KernelType::m4); }
 
 /// Particles per axis (100: 10^6, 215: about 10^7), output nodes per axis (128 by default;
 /// 32 makes a quick run), threads.
@@ -130,9 +133,19 @@ void sizes(benchmark::internal::Benchmark* b) {
   b->Unit(benchmark::kMillisecond)->UseRealTime();
 }
 
+/// The mls sizes: 10^6 particles only (a reconstruction of 10^7 takes tens of seconds).
+void mls_sizes(benchmark::internal::Benchmark* b) {
+  b->ArgNames({"per_axis", "nodes", "threads"});
+  for (int nodes : {32, 128})
+    for (int threads : {1, 2}) b->Args({100, nodes, threads});
+  b->Unit(benchmark::kMillisecond)->UseRealTime();
+}
+
 }  // namespace
 
 BENCHMARK(ReconstructPlainM4)->Apply(sizes);
 BENCHMARK(ReconstructRsfM4)->Apply(sizes);
 BENCHMARK(ReconstructPlainWendlandC2)->Apply(sizes);
 BENCHMARK(ReconstructRsfWendlandC2)->Apply(sizes);
+BENCHMARK(ReconstructMls1M4)->Apply(mls_sizes);
+BENCHMARK(ReconstructMls2M4)->Apply(mls_sizes);

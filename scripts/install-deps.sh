@@ -10,6 +10,7 @@ packages=(
   libtomlplusplus-dev    # case files
   libcli11-dev           # command line
   libfmt-dev             # formatting
+  libeigen3-dev          # small dense solves (the mls reconstruction's moment systems)
   libmuparser-dev        # concentration expressions in case files
   nlohmann-json3-dev     # partrans inspect --json
   libfftw3-dev           # cosine transforms of the velocity projection (partrans_projection)

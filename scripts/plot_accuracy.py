@@ -25,6 +25,12 @@ from partrans_fields import read_image_2d  # noqa: E402
 METHOD_ORDER = ["plain", "rsf", "relax", "rsf+relax", "remesh", "remesh+relax", "projection"]
 
 
+def ordered(methods):
+    """The methods present, those of METHOD_ORDER first, then the others (method:kernel:eps) sorted."""
+    methods = set(methods)
+    return [m for m in METHOD_ORDER if m in methods] + sorted(methods - set(METHOD_ORDER))
+
+
 def read_rows(path):
     with open(path, newline="") as f:
         return list(csv.DictReader(f))
@@ -41,7 +47,7 @@ def convergence(rows, out):
         fig, axes = plt.subplots(nrows, cols, figsize=(11, 3.6 * nrows), squeeze=False, constrained_layout=True)
         for ax, (pert, amp, time) in zip(axes.flat, panels):
             sel = [r for r in case_rows if (r["perturbation"], float(r["amplitude"]), float(r["time"])) == (pert, amp, time)]
-            methods = [m for m in METHOD_ORDER if any(r["method"] == m for r in sel)]
+            methods = ordered(r["method"] for r in sel)
             for m in methods:
                 pts = sorted((int(r["resolution"]), float(r["l2"])) for r in sel if r["method"] == m)
                 ax.loglog([p[0] for p in pts], [p[1] for p in pts], "o-", label=m)
@@ -66,9 +72,10 @@ def maps(out):
     files = defaultdict(dict)
     for p in sorted(out.glob("map_*_*.vti")):
         case, method = p.stem[len("map_"):].split("_", 1)
-        files[case][method.replace("rsf_relax", "rsf+relax").replace("remesh_relax", "remesh+relax")] = p
+        # The file names write + as _ and : as - (verify.cpp).
+        files[case][method.replace("_", "+").replace("-", ":")] = p
     for case, by_method in files.items():
-        methods = [m for m in METHOD_ORDER if m in by_method]
+        methods = ordered(by_method)
         fig, axes = plt.subplots(1, len(methods) + 1, figsize=(3.2 * (len(methods) + 1), 3.4), constrained_layout=True)
         extent, _, exact = read_map(by_method[methods[0]])
         vmax = exact.max()

@@ -401,17 +401,26 @@ CaseConfig read_case_file(const std::string& path, const std::vector<std::string
   {
     const toml::table* rec = top.subtable("reconstruction");
     const TableReader t(rec ? *rec : empty, path, "reconstruction",
-                        {"method", "relax_factor", "kernel", "epsilon", "rsf_floor", "volumes", "shape", "lower", "upper", "probes"});
+                        {"method", "relax_factor", "kernel", "epsilon", "rsf_floor", "mls_conditioning", "volumes", "shape", "lower", "upper", "probes"});
     auto& r = c.reconstruction;
-    r.method = t.choice("method", method_choices, Method::plain);
+    // The defaults follow the accuracy matrix (docs/accuracy.md): mls2 with the Gaussian at
+    // eps = 1.5 h; the other methods keep M4, the kernel they were measured best with.
+    r.method = t.choice("method", method_choices, Method::mls2);
     r.relax_factor = t.number("relax_factor", 1.0);
     if (!(r.relax_factor >= 0 && r.relax_factor <= 1)) throw t.error("relax_factor", "expected a number in [0, 1]");
-    r.kernel = t.choice("kernel", kernel_choices, KernelType::m4);
+    r.kernel = t.choice("kernel", kernel_choices,
+                        consistency_order(r.method) >= 1 ? KernelType::gaussian : KernelType::m4);
     r.epsilon = t.positive("epsilon", 1.5);
     r.rsf_floor = t.positive("rsf_floor", 0.05);
+    r.mls_conditioning = t.positive("mls_conditioning", 1e-3);
+    if (r.mls_conditioning > 1) throw t.error("mls_conditioning", "expected a number in (0, 1]");
+    if (consistency_order(r.method) >= 1 && !is_non_negative(r.kernel))
+      throw t.error("kernel", fmt::format("'{}' takes negative values; the mls methods need a kernel that does not "
+                                          "(m4, wendland_c2, wendland_c4, gaussian)",
+                                          choice_name(kernel_choices, r.kernel)));
     r.volumes = t.choice("volumes", volume_source_choices, VolumeSource::particle);
-    if (r.volumes == VolumeSource::kernel && !uses_rsf(r.method))
-      throw t.error("volumes", "kernel volumes are for the rsf methods (method = \"rsf\" or \"rsf+relax\")");
+    if (r.volumes == VolumeSource::kernel && !renormalises(r.method))
+      throw t.error("volumes", "kernel volumes are for the renormalised methods (rsf, mls1, mls2 and their +relax)");
     r.shape = t.counts("shape", n);
     r.lower = t.numbers("lower", n);
     r.upper = t.numbers("upper", n);

@@ -79,6 +79,8 @@ public:
       const std::string name = "field_" + tag + ".vti";
       std::vector<io::NamedArray> arrays = {{"concentration", &sample.concentration, 1},
                                             {"density", &sample.density, 1}};
+      // mls: the order each node got (lower where the particles could not support it).
+      if (!sample.order.empty()) arrays.push_back({"order", &sample.order, 1});
       std::vector<double> mean;
       if (average && average->samples()) {
         mean = average->mean();

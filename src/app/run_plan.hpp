@@ -67,6 +67,7 @@ RunPlan<D> plan_run(const CaseConfig& c, const VelocityField<D>& field, double s
   ropt.kernel = rc.kernel;
   ropt.epsilon = rc.epsilon * spacing;
   ropt.rsf_floor = rc.rsf_floor;
+  ropt.mls_conditioning = rc.mls_conditioning;
   ropt.volumes = rc.volumes;
   for (int a = 0; a < D; ++a) ropt.periodic[a] = periodic[a], ropt.period[a] = domain.extent(a);
   ReconstructionOptions<D> average_ropt = ropt;

@@ -1,9 +1,10 @@
 // The accuracy benchmark behind `partrans verify` (see verify.hpp and docs/accuracy.md).
 //
 // For each case, divergence error and resolution, one transport with relaxed weights serves
-// the four reconstruction methods (plain, rsf, relax, rsf+relax): they share trajectories
-// and volumes and differ only in the weights and the denominator used, so `plain` and `rsf`
-// are reconstructed from a copy whose weights are the frozen c_p v_p.
+// every reconstruction (plain, rsf, mls1, mls2 and their relaxed forms, with their kernels
+// and smoothing lengths): they share trajectories and volumes and differ only in the weights
+// and the sums used, so the unrelaxed ones are reconstructed from a copy whose weights are
+// the frozen c_p v_p.
 #include "partrans/app/verify.hpp"
 
 #include <algorithm>
@@ -90,21 +91,51 @@ struct Perturbation {
   double amplitude = 0;  ///< gradient: a / peak speed; noise: relative RMS
 };
 
+/// One reconstruction of the matrix: a method with its kernel and eps / h. `label` names it
+/// in the tables: the method alone for the m4, eps = 1.5 h of the original four, else
+/// method:kernel:eps.
+struct Recipe {
+  Method method;
+  KernelType kernel;
+  double eps_over_h;
+  std::string label() const {
+    const std::string m(choice_name(method_choices, method));
+    if (kernel == KernelType::m4 && eps_over_h == 1.5) return m;
+    return fmt::format("{}:{}:{:g}", m, choice_name(kernel_choices, kernel), eps_over_h);
+  }
+};
+
+/// The reconstructions of each transport with relaxed weights: those without relax use the
+/// frozen weights. The interpolating M4' at eps = h (exact on a lattice, not off it), and the
+/// consistent orders at the widths measured best for them on the swirl (docs/accuracy.md).
+const std::vector<Recipe>& recipes() {
+  static const std::vector<Recipe> r = {
+      {Method::plain, KernelType::m4, 1.5},           {Method::rsf, KernelType::m4, 1.5},
+      {Method::relax, KernelType::m4, 1.5},           {Method::rsf_relax, KernelType::m4, 1.5},
+      {Method::rsf, KernelType::m4prime, 1.0},        {Method::mls1, KernelType::m4, 2.25},
+      {Method::mls2, KernelType::m4, 2.25},           {Method::mls2, KernelType::gaussian, 1.5},
+      {Method::mls2_relax, KernelType::m4, 2.25},     {Method::mls2_relax, KernelType::gaussian, 1.5},
+  };
+  return r;
+}
+
 struct Row {
   std::string case_name, perturbation;
   double amplitude, div_rel_rms;
-  std::string method;
+  std::string method, kernel;
+  double eps_over_h;
   std::size_t resolution;
   double time, l1, l2, linf, mass_error, peak_ratio, seconds;
 };
 
 std::string csv_header() {
-  return "case,perturbation,amplitude,div_rel_rms,method,resolution,time,l1,l2,linf,mass_error,peak_ratio,seconds\n";
+  return "case,perturbation,amplitude,div_rel_rms,method,kernel,eps_over_h,resolution,time,l1,l2,linf,mass_error,"
+         "peak_ratio,seconds\n";
 }
 std::string csv_line(const Row& r) {
-  return fmt::format("{},{},{:.6g},{:.6e},{},{},{:.6g},{:.6e},{:.6e},{:.6e},{:.6e},{:.6e},{:.3f}\n", r.case_name,
-                     r.perturbation, r.amplitude, r.div_rel_rms, r.method, r.resolution, r.time, r.l1, r.l2, r.linf,
-                     r.mass_error, r.peak_ratio, r.seconds);
+  return fmt::format("{},{},{:.6g},{:.6e},{},{},{:g},{},{:.6g},{:.6e},{:.6e},{:.6e},{:.6e},{:.6e},{:.3f}\n",
+                     r.case_name, r.perturbation, r.amplitude, r.div_rel_rms, r.method, r.kernel, r.eps_over_h,
+                     r.resolution, r.time, r.l1, r.l2, r.linf, r.mass_error, r.peak_ratio, r.seconds);
 }
 
 /// The field particles move in, for one divergence error. `keep` owns what it refers to.
@@ -186,16 +217,14 @@ private:
     steps += steps % 2;
     const double dt = spec_.period / double(steps);
 
-    // One transport with relaxed weights for plain, rsf, relax and rsf+relax.
+    // One transport with relaxed weights for every recipe.
     TransportOptions relaxed;
     relaxed.method = Method::relax;
     transport(field, h, dt, relaxed, [&](const ParticleStore<D>& ps, double t, double seconds) {
-      ParticleStore<D> frozen = ps;  // plain weights: the c_p v_p they were created with
+      ParticleStore<D> frozen = ps;  // unrelaxed weights: the c_p v_p they were created with
       for (std::size_t k = 0; k < frozen.size(); ++k) frozen.weight[k] = frozen.concentration[k] * frozen.nominal_volume[k];
-      reconstruct_and_record(frozen, Method::plain, "plain", p, div_rel, n, h, t, seconds);
-      reconstruct_and_record(frozen, Method::rsf, "rsf", p, div_rel, n, h, t, seconds);
-      reconstruct_and_record(ps, Method::relax, "relax", p, div_rel, n, h, t, seconds);
-      reconstruct_and_record(ps, Method::rsf_relax, "rsf+relax", p, div_rel, n, h, t, seconds);
+      for (const Recipe& r : recipes())
+        reconstruct_and_record(uses_relax(r.method) ? ps : frozen, r, p, div_rel, n, h, t, seconds);
     });
     // Remeshing every few steps, with frozen and with relaxed weights.
     for (const bool relax : {false, true}) {
@@ -204,38 +233,41 @@ private:
       r.remesh_every = kRemeshEvery;
       r.remesh_spacing = h;
       transport(field, h, dt, r, [&](const ParticleStore<D>& ps, double t, double seconds) {
-        reconstruct_and_record(ps, Method::plain, relax ? "remesh+relax" : "remesh", p, div_rel, n, h, t, seconds);
+        reconstruct_and_record(ps, {Method::plain, KernelType::m4, 1.5}, p, div_rel, n, h, t, seconds,
+                               relax ? "remesh+relax" : "remesh");
       });
     }
     // The projected field, for the gridded divergence errors.
     if (projected) {
       transport(*projected, h, dt, TransportOptions{}, [&](const ParticleStore<D>& ps, double t, double seconds) {
-        reconstruct_and_record(ps, Method::plain, "projection", p, div_rel, n, h, t, seconds);
+        reconstruct_and_record(ps, {Method::plain, KernelType::m4, 1.5}, p, div_rel, n, h, t, seconds, "projection");
       });
     }
   }
 
-  void reconstruct_and_record(const ParticleStore<D>& particles, Method method, const char* name,
-                              const Perturbation& p, double div_rel, std::size_t n, double h, double t,
-                              double transport_seconds) {
+  /// `name`: the label of the row (default: the recipe's).
+  void reconstruct_and_record(const ParticleStore<D>& particles, const Recipe& recipe, const Perturbation& p,
+                              double div_rel, std::size_t n, double h, double t, double transport_seconds,
+                              const std::string& name = "") {
     const auto t0 = Clock::now();
     ReconstructionOptions<D> ropt;
-    ropt.method = method;
-    ropt.kernel = KernelType::m4;
-    ropt.epsilon = 1.5 * h;
+    ropt.method = recipe.method;
+    ropt.kernel = recipe.kernel;
+    ropt.epsilon = recipe.eps_over_h * h;
     const auto rec = reconstruct<D>(particles, GridTargets<D>{grid_}, ropt);
-    record(p, div_rel, name, n, t, rec.concentration, transport_seconds + seconds_since(t0));
+    record(p, div_rel, name.empty() ? recipe.label() : name, recipe, n, t, rec.concentration,
+           transport_seconds + seconds_since(t0));
   }
 
-  void record(const Perturbation& p, double div_rel, const std::string& method, std::size_t n, double t,
-              const std::vector<double>& c, double seconds) {
+  void record(const Perturbation& p, double div_rel, const std::string& method, const Recipe& recipe, std::size_t n,
+              double t, const std::vector<double>& c, double seconds) {
     const auto norms = error_norms(c, reference_.at(t));
-    Row r{spec_.name, p.name, p.amplitude, div_rel, method, n, t, norms.l1, norms.l2, norms.linf,
-          norms.mass_error, norms.peak_ratio, seconds};
+    Row r{spec_.name, p.name, p.amplitude, div_rel, method, std::string(choice_name(kernel_choices, recipe.kernel)),
+          recipe.eps_over_h, n, t, norms.l1, norms.l2, norms.linf, norms.mass_error, norms.peak_ratio, seconds};
     rows_.push_back(r);
     csv_ += csv_line(r);
     if (!options_.quiet)
-      fmt::print("verify: {:12} {:14} a={:<5g} {:10} n={:<4} t={:<5g} l2={:.3e} mass={:+.2e} peak={:.3f} ({:.1f} s)\n",
+      fmt::print("verify: {:12} {:14} a={:<5g} {:24} n={:<4} t={:<5g} l2={:.3e} mass={:+.2e} peak={:.3f} ({:.1f} s)\n",
                  spec_.name, p.name, p.amplitude, method, n, t, norms.l2, norms.mass_error, norms.peak_ratio, seconds);
     // Maps for the plots: 2D, finest resolution, the strongest gradient error, at T/2.
     if constexpr (D == 2) {
@@ -243,6 +275,7 @@ private:
           p.amplitude == strongest_gradient_) {
         std::string tag = method;
         std::replace(tag.begin(), tag.end(), '+', '_');
+        std::replace(tag.begin(), tag.end(), ':', '-');
         const std::string file = fmt::format("map_{}_{}.vti", spec_.name, tag);
         io::write_grid<2>((out_ / file).string(), grid_, {{"concentration", &c, 1}, {"exact", &reference_.at(t), 1}});
       }
@@ -275,21 +308,69 @@ double measured_order(const std::vector<std::pair<double, double>>& n_err) {
   return (m * sxy - sx * sy) / (m * sxx - sx * sx);
 }
 
-/// summary.md: for each case, divergence error and time, the relative L2 error of each
-/// method at every resolution, its measured order, and mass error and peak ratio at the finest.
+/// The rows of one case, divergence error and time.
+struct Group {
+  std::string title;
+  std::vector<const Row*> rows;
+};
+
+std::vector<Group> groups_of(const std::vector<Row>& rows) {
+  std::vector<Group> groups;
+  std::vector<std::string> keys;
+  for (const auto& r : rows) {
+    const std::string key = fmt::format("{}|{}|{}|{}", r.case_name, r.perturbation, r.amplitude, r.time);
+    auto it = std::find(keys.begin(), keys.end(), key);
+    if (it == keys.end()) {
+      keys.push_back(key);
+      groups.push_back({fmt::format("{}, {}{}, t = {:g}", r.case_name, r.perturbation,
+                                    r.amplitude ? fmt::format(" {:g}", r.amplitude) : "", r.time),
+                        {}});
+      it = keys.end() - 1;
+    }
+    groups[std::size_t(it - keys.begin())].rows.push_back(&r);
+  }
+  return groups;
+}
+
+/// The row of a group with the lowest L2 error at its finest resolution, and rsf's there.
+struct Winner {
+  const Row* best = nullptr;
+  const Row* rsf = nullptr;
+};
+
+Winner winner_of(const Group& g) {
+  std::size_t finest = 0;
+  for (const Row* r : g.rows) finest = std::max(finest, r->resolution);
+  Winner w;
+  for (const Row* r : g.rows) {
+    if (r->resolution != finest) continue;
+    if (!w.best || r->l2 < w.best->l2) w.best = r;
+    if (r->method == "rsf") w.rsf = r;
+  }
+  return w;
+}
+
+/// One line per group: the winner, its error, and how far below rsf's.
+std::string winner_line(const Group& g) {
+  const Winner w = winner_of(g);
+  return fmt::format("{}: {} (kernel {}, eps {:g} h), L2 {:.3e} at n = {}{}", g.title, w.best->method, w.best->kernel,
+                     w.best->eps_over_h, w.best->l2, w.best->resolution,
+                     w.rsf ? fmt::format(", {:.1f}x below rsf", w.rsf->l2 / w.best->l2) : "");
+}
+
+/// summary.md: the winner of each group, then for each case, divergence error and time, the
+/// relative L2 error of each method at every resolution, its measured order, and mass error
+/// and peak ratio at the finest.
 std::string summary_markdown(const std::vector<Row>& rows) {
   std::string md = "# partrans verify: summary\n\nRelative L2 error against the exact solution per resolution "
                    "(particles per axis), the order fitted over the resolutions, and the relative mass error and "
-                   "peak ratio at the finest resolution. `div_rel` is h rms(div u) / rms(|u|) at 4096 Halton points of the domain, h the output grid's spacing, at t = 0.\n";
-  std::vector<std::string> groups;
-  for (const auto& r : rows) {
-    const std::string g = fmt::format("{}|{}|{}|{}", r.case_name, r.perturbation, r.amplitude, r.time);
-    if (std::find(groups.begin(), groups.end(), g) == groups.end()) groups.push_back(g);
-  }
+                   "peak ratio at the finest resolution. `div_rel` is h rms(div u) / rms(|u|) at 4096 Halton points "
+                   "of the domain, h the output grid's spacing, at t = 0. A method is named alone with the M4 kernel "
+                   "at eps = 1.5 h, else as method:kernel:eps/h.\n\n## Best at the finest resolution\n\n";
+  const std::vector<Group> groups = groups_of(rows);
+  for (const auto& g : groups) md += "- " + winner_line(g) + "\n";
   for (const auto& g : groups) {
-    std::vector<const Row*> in;
-    for (const auto& r : rows)
-      if (fmt::format("{}|{}|{}|{}", r.case_name, r.perturbation, r.amplitude, r.time) == g) in.push_back(&r);
+    const auto& in = g.rows;
     std::vector<std::size_t> res;
     std::vector<std::string> methods;
     for (const Row* r : in) {
@@ -297,9 +378,7 @@ std::string summary_markdown(const std::vector<Row>& rows) {
       if (std::find(methods.begin(), methods.end(), r->method) == methods.end()) methods.push_back(r->method);
     }
     std::sort(res.begin(), res.end());
-    const Row& first = *in.front();
-    md += fmt::format("\n## {}, {}{}, t = {:g} (div_rel = {:.2e})\n\n| method |", first.case_name, first.perturbation,
-                      first.amplitude ? fmt::format(" {:g}", first.amplitude) : "", first.time, first.div_rel_rms);
+    md += fmt::format("\n## {} (div_rel = {:.2e})\n\n| method |", g.title, in.front()->div_rel_rms);
     for (std::size_t n : res) md += fmt::format(" L2, n={} |", n);
     md += " order | mass error | peak ratio |\n|---|";
     for (std::size_t k = 0; k < res.size() + 3; ++k) md += "---|";
@@ -465,6 +544,10 @@ std::size_t run_verify(const VerifyOptions& options) {
         fmt::print(stderr, "partrans verify: the plotting script failed ({} {} --out {}); accuracy.csv is complete\n",
                    python, script, out.string());
     }
+  }
+  if (!options.quiet) {
+    fmt::print("verify: best at the finest resolution\n");
+    for (const auto& g : groups_of(rows)) fmt::print("verify:   {}\n", winner_line(g));
   }
   if (!options.quiet)
     fmt::print("verify: {} runs in {:.1f} s; results in {}/ (accuracy.csv, summary.md, *.png)\n", rows.size(),

@@ -121,7 +121,33 @@ TEST(CaseFile, WrongArrayLength) {
 
 TEST(CaseFile, UnknownChoiceListsTheOptions) {
   const auto msg = error_of(replace(small_swirl_case(), "method = \"rsf\"", "method = \"magic\""));
-  EXPECT_THAT(msg, HasSubstr("reconstruction.method: 'magic' is not one of: plain, rsf, relax, rsf+relax"));
+  EXPECT_THAT(msg, HasSubstr("reconstruction.method: 'magic' is not one of: plain, rsf, mls1, mls2, relax, rsf+relax, mls1+relax, mls2+relax"));
+}
+
+TEST(CaseFile, MlsRefusesKernelsWithNegativeValuesAndBadConditioning) {
+  auto msg = error_of(replace(small_swirl_case(), "method = \"rsf\"", "method = \"mls2\"\nkernel = \"m4prime\""));
+  EXPECT_THAT(msg, HasSubstr("reconstruction.kernel: 'm4prime' takes negative values"));
+  msg = error_of(replace(small_swirl_case(), "method = \"rsf\"", "method = \"mls1\"\nmls_conditioning = 2"));
+  EXPECT_THAT(msg, HasSubstr("reconstruction.mls_conditioning: expected a number in (0, 1]"));
+  TempDir dir;
+  const auto c =
+      read_case_file(dir.file("case.toml", replace(small_swirl_case(), "method = \"rsf\"", "method = \"mls2+relax\"")));
+  EXPECT_EQ(c.reconstruction.method, Method::mls2_relax);
+  EXPECT_DOUBLE_EQ(c.reconstruction.mls_conditioning, 1e-3);
+}
+
+TEST(CaseFile, ReconstructionDefaultsFollowTheMethod) {
+  // No method: mls2 with the Gaussian (docs/accuracy.md); rsf without a kernel: M4.
+  TempDir dir;
+  const auto mls = read_case_file(dir.file("mls.toml", replace(small_swirl_case(), "method = \"rsf\"", "")));
+  EXPECT_EQ(mls.reconstruction.method, Method::mls2);
+  EXPECT_EQ(mls.reconstruction.kernel, KernelType::gaussian);
+  EXPECT_DOUBLE_EQ(mls.reconstruction.epsilon, 1.5);
+  const auto rsf = read_case_file(dir.file("rsf.toml", small_swirl_case()));
+  EXPECT_EQ(rsf.reconstruction.kernel, KernelType::m4);
+  const auto chosen = read_case_file(dir.file("chosen.toml", small_swirl_case()), {"reconstruction.method=mls1",
+                                                                                 "reconstruction.kernel=wendland_c4"});
+  EXPECT_EQ(chosen.reconstruction.kernel, KernelType::wendland_c4);
 }
 
 TEST(CaseFile, MalformedTomlNamesTheLine) {

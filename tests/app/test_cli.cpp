@@ -107,10 +107,13 @@ TEST(Cli, VerifyQuickWritesTheTableAndShowsTheOrdering) {
   std::ifstream csv(out / "accuracy.csv");
   std::string header;
   std::getline(csv, header);
-  EXPECT_EQ(header, "case,perturbation,amplitude,div_rel_rms,method,resolution,time,l1,l2,linf,mass_error,peak_ratio,seconds");
+  EXPECT_EQ(header,
+            "case,perturbation,amplitude,div_rel_rms,method,kernel,eps_over_h,resolution,time,l1,l2,linf,mass_error,"
+            "peak_ratio,seconds");
   // Relative L2 at T/2 on the swirl with the gradient error, finest quick resolution.
   std::map<std::string, double> l2;
   std::map<std::string, std::map<std::size_t, double>> exact_field;  // "case method" -> resolution -> L2
+  std::map<std::string, double> swirl_half;  // no error, T/2, finest quick resolution
   std::string line;
   std::size_t rows = 0;
   while (std::getline(csv, line)) {
@@ -118,10 +121,11 @@ TEST(Cli, VerifyQuickWritesTheTableAndShowsTheOrdering) {
     std::vector<std::string> f;
     std::stringstream ss(line);
     for (std::string cell; std::getline(ss, cell, ',');) f.push_back(cell);
-    ASSERT_EQ(f.size(), 13u) << line;
-    if (f[0] == "swirl" && f[1] == "gradient" && f[5] == "128" && f[6] == "0.75") l2[f[4]] = std::stod(f[8]);
-    if (f[1] == "none" && ((f[0] == "rotation" && f[6] == "1") || (f[0] == "swirl" && f[6] == "1.5")))
-      exact_field[f[0] + " " + f[4]][std::stoul(f[5])] = std::stod(f[8]);
+    ASSERT_EQ(f.size(), 15u) << line;
+    if (f[0] == "swirl" && f[1] == "gradient" && f[7] == "128" && f[8] == "0.75") l2[f[4]] = std::stod(f[10]);
+    if (f[0] == "swirl" && f[1] == "none" && f[7] == "128" && f[8] == "0.75") swirl_half[f[4]] = std::stod(f[10]);
+    if (f[1] == "none" && ((f[0] == "rotation" && f[8] == "1") || (f[0] == "swirl" && f[8] == "1.5")))
+      exact_field[f[0] + " " + f[4]][std::stoul(f[7])] = std::stod(f[10]);
   }
   // End to end (trajectories, weights and reconstruction together), without perturbation, the
   // L2 error at the end falls at second order between the two finest resolutions. Measured:
@@ -135,12 +139,24 @@ TEST(Cli, VerifyQuickWritesTheTableAndShowsTheOrdering) {
     EXPECT_GT(order, 1.8) << run;
     EXPECT_LT(order, 2.3) << run;
   }
+  // The order-2 consistent reconstruction on the smooth rotation (Gaussian hill): third order
+  // between the two finest resolutions (measured 3.9 for both kernels).
+  for (const std::string run : {"rotation mls2:m4:2.25", "rotation mls2:gaussian:1.5"}) {
+    const auto& e = exact_field[run];
+    ASSERT_EQ(e.size(), 3u) << run;
+    EXPECT_GT(std::log2(std::next(e.begin())->second / e.rbegin()->second), 2.8) << run;
+  }
   EXPECT_GT(rows, 100u);
-  ASSERT_EQ(l2.size(), 6u);  // plain, rsf, relax, rsf+relax, remesh, remesh+relax
+  // plain, rsf, relax, rsf+relax, remesh, remesh+relax, and the kernels and orders of recipes()
+  ASSERT_EQ(l2.size(), 12u);
   // Measured: plain 0.214, relax 0.142, rsf 0.137, remesh 0.211, remesh+relax 0.140.
   EXPECT_LT(l2["relax"], 0.75 * l2["plain"]);
   EXPECT_LT(l2["rsf"], 0.75 * l2["plain"]);
   EXPECT_LT(l2["remesh+relax"], 0.75 * l2["remesh"]);
+  // On the stretched swirl without error, at T/2: mls2 well below rsf (measured 0.0107-0.0118
+  // against 0.0407 at 128 per axis).
+  EXPECT_LT(swirl_half["mls2:gaussian:1.5"], 0.5 * swirl_half["rsf"]);
+  EXPECT_LT(swirl_half["mls2:m4:2.25"], 0.5 * swirl_half["rsf"]);
   EXPECT_TRUE(fs::exists(out / "summary.md"));
   EXPECT_TRUE(fs::exists(out / "map_swirl_relax.vti"));
 }

@@ -8,6 +8,7 @@ partrans_test(test_analytic_flows SOURCE verify/test_analytic_flows.cpp LIBS par
 partrans_test(test_integrator SOURCE integrate/test_integrator.cpp LIBS partrans_core)
 partrans_test(test_cell_list SOURCE particles/test_cell_list.cpp LIBS partrans_core GTest::gmock)
 partrans_test(test_reconstruction SOURCE reconstruct/test_reconstruction.cpp LIBS partrans_core GTest::gmock)
+partrans_test(test_moving_least_squares SOURCE reconstruct/test_moving_least_squares.cpp LIBS partrans_core)
 partrans_test(test_grid_scatter SOURCE reconstruct/test_grid_scatter.cpp LIBS partrans_core)
 partrans_test(test_scratch_array SOURCE detail/test_scratch_array.cpp LIBS partrans_core)
 partrans_test(test_inflow SOURCE sources/test_inflow.cpp LIBS partrans_core GTest::gmock)

@@ -67,7 +67,7 @@ TEST(Choice, KernelTableCoversEveryKernelType) {
 }
 
 TEST(Choice, NamesListedForMessages) {
-  EXPECT_EQ(choice_names(method_choices), "plain, rsf, relax, rsf+relax");
+  EXPECT_EQ(choice_names(method_choices), "plain, rsf, mls1, mls2, relax, rsf+relax, mls1+relax, mls2+relax");
   EXPECT_EQ(choice_names(time_scheme_choices), "euler, rk2, rk4");
 }
 

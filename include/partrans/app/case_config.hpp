@@ -178,11 +178,12 @@ struct TimeConfig {
 };
 
 struct ReconstructionConfig {
-  Method method = Method::plain;
+  Method method = Method::mls2;
   double relax_factor = 1;
-  KernelType kernel = KernelType::m4;
+  KernelType kernel = KernelType::gaussian;  ///< the case file's default is m4 for plain, rsf, relax
   double epsilon = 1.5;          ///< smoothing length over the particle spacing
   double rsf_floor = 0.05;
+  double mls_conditioning = 1e-3;  ///< mls: least relative conditioning before a lower order
   VolumeSource volumes = VolumeSource::particle;  ///< rsf denominator volumes
   std::vector<std::size_t> shape;  ///< output grid nodes (default from the spacing)
   std::vector<double> lower, upper;

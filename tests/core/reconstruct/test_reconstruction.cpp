@@ -302,7 +302,7 @@ TEST(Reconstruction, ConcentrationAloneHasTheBitsOfTheFullReconstruction) {
     const auto points_alone = reconstruct<2>(ps, PointTargets<2>{pts}, o);
     EXPECT_EQ(grid_alone.concentration, grid_full.concentration) << "method " << int(m);
     EXPECT_EQ(points_alone.concentration, points_full.concentration) << "method " << int(m);
-    if (!uses_rsf(m)) {
+    if (!renormalises(m)) {
       EXPECT_TRUE(grid_alone.density.empty());
       EXPECT_TRUE(points_alone.density.empty());
     } else {

@@ -4,6 +4,8 @@
 //   Kernel::support             half-width of the support in units of eps
 //   Kernel::value<D>(dx, eps)   zeta_eps at displacement dx
 //   Kernel::radial              true when value = scale<D>(eps) * profile(|dx| / eps)
+//   Kernel::non_negative        false for kernels with negative lobes (weights of a least
+//                               squares fit must not be negative: mls refuses them)
 // Radial kernels use q = |dx| / eps; M4' is a tensor product of its 1D profile. The
 // polynomial profiles also take a vector of q (lanes.hpp), lane by lane the same operations.
 #include <array>
@@ -30,6 +32,7 @@ constexpr double power(double x) {
 /// Cubic B-spline (Monaghan's M4), support q < 2.
 struct M4Kernel {
   static constexpr bool radial = true;
+  static constexpr bool non_negative = true;
   static constexpr double support = 2.0;
   static constexpr const char* name = "m4";
   static constexpr const char* doc = "cubic B-spline (Monaghan M4), support 2 eps; smoothing, second order";
@@ -59,6 +62,7 @@ struct M4Kernel {
 /// Wendland C2: (1 - q/2)^4 (2q + 1), support q < 2.
 struct WendlandC2Kernel {
   static constexpr bool radial = true;
+  static constexpr bool non_negative = true;
   static constexpr double support = 2.0;
   static constexpr const char* name = "wendland_c2";
   static constexpr const char* doc = "Wendland C2, support 2 eps; smoothing, positive Fourier transform";
@@ -86,6 +90,7 @@ struct WendlandC2Kernel {
 /// Wendland C4: (1 - q/2)^6 (35 q^2 / 12 + 3 q + 1), support q < 2.
 struct WendlandC4Kernel {
   static constexpr bool radial = true;
+  static constexpr bool non_negative = true;
   static constexpr double support = 2.0;
   static constexpr const char* name = "wendland_c4";
   static constexpr const char* doc = "Wendland C4, support 2 eps; smoother than C2";
@@ -113,6 +118,7 @@ struct WendlandC4Kernel {
 /// Gaussian exp(-q^2) truncated at q = 3 and renormalised over the truncated support.
 struct GaussianKernel {
   static constexpr bool radial = true;
+  static constexpr bool non_negative = true;
   static constexpr double support = 3.0;
   static constexpr const char* name = "gaussian";
   static constexpr const char* doc = "Gaussian truncated at 3 eps and renormalised";
@@ -143,6 +149,7 @@ struct GaussianKernel {
 /// Used for remeshing: on a lattice of spacing eps it reproduces polynomials up to degree 2.
 struct M4PrimeKernel {
   static constexpr bool radial = false;
+  static constexpr bool non_negative = false;  ///< negative lobes: interpolating, not smoothing
   static constexpr double support = 2.0;
   static constexpr const char* name = "m4prime";
   static constexpr const char* doc = "M4' (Monaghan), tensor product, support 2 eps; interpolating on a lattice of spacing eps, the remeshing kernel";
@@ -169,6 +176,7 @@ concept SmoothingKernel = requires(const Vec<2>& dx2, const Vec<3>& dx3, double 
   { K::doc } -> std::convertible_to<std::string_view>;
   { K::support } -> std::convertible_to<double>;
   { K::radial } -> std::convertible_to<bool>;
+  { K::non_negative } -> std::convertible_to<bool>;
   { K::template value<2>(dx2, eps) } -> std::same_as<double>;
   { K::template value<3>(dx3, eps) } -> std::same_as<double>;
 };
@@ -203,6 +211,11 @@ decltype(auto) with_kernel(KernelType type, F&& f) {
     case KernelType::m4prime: return f(M4PrimeKernel{});
   }
   throw ConfigError("with_kernel: unknown kernel type");  // a value cast from outside the enum
+}
+
+/// Whether the kernel never takes negative values.
+inline bool is_non_negative(KernelType type) {
+  return with_kernel(type, [](auto k) { return decltype(k)::non_negative; });
 }
 
 }  // namespace partrans

@@ -1,17 +1,20 @@
 #pragma once
 // From particles to a concentration field (docs/method.md §3), at any set of target points
-// (the nodes of an output grid, or probes). Onto a grid the kernel sums are scattered from the
-// particles (grid_scatter.hpp); at other targets (probes, the particles themselves) they are
-// gathered per target from a cell list. Both add the terms in an order fixed by the data:
-// the result is the same for any number of threads. The two agree to round-off.
+// (the nodes of an output grid, or probes). Onto a grid the kernel sums of plain and rsf are
+// scattered from the particles (grid_scatter.hpp); at other targets (probes, the particles
+// themselves), and for the consistent orders everywhere, they are gathered per target from a
+// cell list. Both add the terms in an order fixed by the data: the result is the same for
+// any number of threads. The two agree to round-off.
 //
 //   plain      c(x) = sum Gamma_p zeta(x - x_p)
-//   rsf        c(x) = sum Gamma_p zeta / sum v_p zeta      (v_p nominal volume)
+//   rsf        c(x) = sum Gamma_p zeta / sum v_p zeta      (v_p nominal volume; order 0)
+//   mls1/mls2  the consistent reconstruction of order 1 or 2 with weights v_p zeta, exact on
+//              polynomials of that degree on any particle set (moving_least_squares.hpp)
 //   relax      weights relaxed towards c_p V_p during transport, then plain
-//   rsf+relax  c(x) = sum Gamma_p zeta / sum V_p zeta      (V_p current volume)
+//   rsf+relax, mls1+relax, mls2+relax   the same with relaxed weights and current volumes V_p
 // The denominator ("density", sum of volume times kernel, about 1 where particles cover the
-// space) is returned for every method; for `rsf`, where it is below `rsf_floor` there are too
-// few particles to renormalise and the concentration is set to 0.
+// space) is returned for every method; for the renormalised ones, where it is below
+// `rsf_floor` there are too few particles to renormalise and the concentration is set to 0.
 #include <array>
 #include <cmath>
 #include <optional>
@@ -24,22 +27,47 @@
 #include "partrans/core/grid/grid.hpp"
 #include "partrans/core/detail/periodic_images.hpp"
 #include "partrans/core/reconstruct/grid_scatter.hpp"
+#include "partrans/core/detail/support_gather.hpp"
 #include "partrans/core/kernels/kernels.hpp"
+#include "partrans/core/reconstruct/moving_least_squares.hpp"
 #include "partrans/core/particles/particles.hpp"
 
 namespace partrans {
 
-enum class Method { plain, rsf, relax, rsf_relax };
+enum class Method { plain, rsf, mls1, mls2, relax, rsf_relax, mls1_relax, mls2_relax };
 
-inline constexpr std::array<Choice<Method>, 4> method_choices = {{
+inline constexpr std::array<Choice<Method>, 8> method_choices = {{
     {"plain", Method::plain, "c = sum Gamma_p zeta: conserves mass, shows the spurious compression"},
-    {"rsf", Method::rsf, "renormalised smoothing function: sum Gamma_p zeta / sum v_p zeta"},
+    {"rsf", Method::rsf, "renormalised smoothing function: sum Gamma_p zeta / sum v_p zeta (consistent to order 0)"},
+    {"mls1", Method::mls1, "consistent to order 1: exact on linear fields on any particle set"},
+    {"mls2", Method::mls2, "consistent to order 2: exact on quadratic fields on any particle set"},
     {"relax", Method::relax, "weights relaxed towards c_p V_p during transport, then plain"},
     {"rsf+relax", Method::rsf_relax, "relaxed weights and rsf with the current volumes V_p"},
+    {"mls1+relax", Method::mls1_relax, "relaxed weights and mls1 with the current volumes V_p"},
+    {"mls2+relax", Method::mls2_relax, "relaxed weights and mls2 with the current volumes V_p"},
 }};
 
-constexpr bool uses_rsf(Method m) { return m == Method::rsf || m == Method::rsf_relax; }
-constexpr bool uses_relax(Method m) { return m == Method::relax || m == Method::rsf_relax; }
+/// The order of polynomials a method reproduces on any particle set: -1 (none: plain, relax),
+/// 0 (rsf), 1 or 2 (mls).
+constexpr int consistency_order(Method m) {
+  switch (m) {
+    case Method::plain:
+    case Method::relax: return -1;
+    case Method::rsf:
+    case Method::rsf_relax: return 0;
+    case Method::mls1:
+    case Method::mls1_relax: return 1;
+    case Method::mls2:
+    case Method::mls2_relax: return 2;
+  }
+  return -1;
+}
+/// Whether a method divides by the density (rsf and the mls orders).
+constexpr bool renormalises(Method m) { return consistency_order(m) >= 0; }
+/// Whether transport relaxes the weights, and the reconstruction uses the current volumes.
+constexpr bool uses_relax(Method m) {
+  return m == Method::relax || m == Method::rsf_relax || m == Method::mls1_relax || m == Method::mls2_relax;
+}
 
 /// The volumes in the rsf denominator: each particle's own (nominal v_p for rsf, current
 /// V_p for rsf+relax), or estimated from the particle distribution, v_p = 1 / sum_q zeta(x_p -
@@ -59,7 +87,10 @@ struct ReconstructionOptions {
   VolumeSource volumes = VolumeSource::particle;  ///< for rsf and rsf+relax
   KernelType kernel = KernelType::m4;
   double epsilon = 0;      ///< smoothing length eps (length), > 0
-  double rsf_floor = 0.05; ///< minimum denominator for rsf, relative to full coverage (1)
+  double rsf_floor = 0.05; ///< minimum denominator for rsf and mls, relative to full coverage (1)
+  /// mls: the least reciprocal condition number of the moment matrix, relative to a full
+  /// lattice's, below which the next lower order is used (moving_least_squares.hpp).
+  double mls_conditioning = 1e-3;
   std::array<bool, D> periodic{};  ///< periodic axes
   std::array<double, D> period{};  ///< the period along each periodic axis
   /// false: `plain` and `relax` leave `density` empty and, onto a grid, skip the particles
@@ -71,6 +102,8 @@ struct ReconstructionOptions {
 struct Reconstruction {
   std::vector<double> concentration;
   std::vector<double> density;
+  /// mls only: the order used at each target (-1 where the density is below the floor).
+  std::vector<double> order;
 };
 
 namespace detail {
@@ -80,33 +113,48 @@ namespace detail {
 template <int D, class K, class Targets, class A, class B>
 void gather(const ParticleStore<D>& particles, const CellList<D>& cells, const Targets& targets,
             const ReconstructionOptions<D>& opt, A&& a, B&& b, std::vector<double>& num, std::vector<double>& den) {
-  const double radius = K::support * opt.epsilon;
   const auto n = static_cast<std::ptrdiff_t>(targets.size());
   num.resize(targets.size());  // every value is assigned below
   den.resize(targets.size());
   const PeriodicImages<D> images(opt.periodic);
 #pragma omp parallel for schedule(dynamic, 256)
   for (std::ptrdiff_t i = 0; i < n; ++i) {
-    const Vec<D> x = targets.point(static_cast<std::size_t>(i));
     double sn = 0, sd = 0;
-    auto add_near = [&](const Vec<D>& xi) {
-      cells.for_each_near(xi, radius, [&](std::size_t p) {
-        Vec<D> dx;
-        for (int k = 0; k < D; ++k) dx[k] = xi[k] - particles.position[k][p];
-        const double w = K::template value<D>(dx, opt.epsilon);
-        if (w == 0) return;
-        sn += a(p) * w;
-        sd += b(p) * w;
-      });
-    };
-    // Periodic images of the target point that lie within the support of a boundary.
-    images.for_each([&](const std::array<int, D>& s) {
-      Vec<D> xi = x;
-      for (int k = 0; k < D; ++k) xi[k] += s[k] * opt.period[k];
-      add_near(xi);
-    });
+    for_each_in_support<D, K>(particles, cells, targets.point(static_cast<std::size_t>(i)), opt.epsilon, images,
+                              opt.period, [&](std::size_t p, const Vec<D>&, double w) {
+                                sn += a(p) * w;
+                                sd += b(p) * w;
+                              });
     num[i] = sn;
     den[i] = sd;
+  }
+}
+
+/// The consistent reconstruction of order Order at every target (moving_least_squares.hpp),
+/// into out.concentration, out.density and out.order.
+template <int D, class K, int Order, class Targets, class A, class B>
+void gather_consistent(const ParticleStore<D>& particles, const CellList<D>& cells, const Targets& targets,
+                       const ReconstructionOptions<D>& opt, A&& a, B&& b, Reconstruction& out) {
+  const auto n = static_cast<std::ptrdiff_t>(targets.size());
+  out.concentration.resize(targets.size());
+  out.density.resize(targets.size());
+  out.order.resize(targets.size());
+  const PeriodicImages<D> images(opt.periodic);
+  const std::array<double, Order + 1> reference = lattice_conditioning<D, K, Order>();
+  const double scale = 1 / (K::support * opt.epsilon);
+#pragma omp parallel for schedule(dynamic, 256)
+  for (std::ptrdiff_t i = 0; i < n; ++i) {
+    MomentSums<D, Order> sums;
+    for_each_in_support<D, K>(particles, cells, targets.point(static_cast<std::size_t>(i)), opt.epsilon, images,
+                              opt.period, [&](std::size_t p, const Vec<D>& dx, double w) {
+                                Vec<D> eta;
+                                for (int k = 0; k < D; ++k) eta[k] = -dx[k] * scale;
+                                sums.add(eta, a(p) * w, b(p) * w);
+                              });
+    const MlsValue v = sums.solve(opt.rsf_floor, opt.mls_conditioning, reference);
+    out.concentration[i] = v.concentration;
+    out.density[i] = v.density;
+    out.order[i] = v.order;
   }
 }
 
@@ -150,6 +198,8 @@ template <int D, class Targets>
 void reconstruct_into(const ParticleStore<D>& particles, const Targets& targets, const ReconstructionOptions<D>& opt,
                       Reconstruction& out) {
   PARTRANS_REQUIRE(opt.epsilon > 0, ConfigError, "reconstruct: epsilon must be positive");
+  PARTRANS_REQUIRE(consistency_order(opt.method) < 1 || is_non_negative(opt.kernel), ConfigError,
+                   "reconstruct: the mls methods need a kernel without negative values (not m4prime)");
   with_kernel(opt.kernel, [&](auto kernel) {
     using K = decltype(kernel);
     std::optional<CellList<D>> cells;  // built only for gathers
@@ -157,13 +207,21 @@ void reconstruct_into(const ParticleStore<D>& particles, const Targets& targets,
       if (!cells) cells.emplace(particles.positions(), K::support * opt.epsilon);
       return *cells;
     };
+    const int order = consistency_order(opt.method);
+    // The sums of the chosen method with numerator weights a(p) and volumes b(p).
     auto sums = [&](auto&& a, auto&& b, std::vector<double>& num, std::vector<double>& den) {
-      if constexpr (detail::is_grid_targets<Targets>::value)
+      if (order >= 1) {
+        if (order == 1)
+          detail::gather_consistent<D, K, 1>(particles, cell_list(), targets, opt, a, b, out);
+        else
+          detail::gather_consistent<D, K, 2>(particles, cell_list(), targets, opt, a, b, out);
+      } else if constexpr (detail::is_grid_targets<Targets>::value) {
         scatter_to_grid<D, K>(particles, targets.grid, opt.epsilon, opt.periodic, opt.period, a, b, num, den);
-      else
+      } else {
         detail::gather<D, K>(particles, cell_list(), targets, opt, a, b, num, den);
+      }
     };
-    const bool renormalise = uses_rsf(opt.method);
+    const bool renormalise = renormalises(opt.method);
     std::vector<double>& num = out.concentration;  // the numerator sums, divided in place below
     if (renormalise && opt.volumes == VolumeSource::kernel) {
       // Volumes from the particle distribution: 1 / (number density at each particle).
@@ -188,12 +246,13 @@ void reconstruct_into(const ParticleStore<D>& particles, const Targets& targets,
       }
       if (!numerator_alone) sums(weight, volume, num, out.density);
     }
-    if (renormalise) {
+    if (order < 1) out.order.clear();
+    if (order == 0) {
       const auto n = static_cast<std::ptrdiff_t>(num.size());
       const double* den = out.density.data();
 #pragma omp parallel for schedule(static)
       for (std::ptrdiff_t i = 0; i < n; ++i) num[i] = den[i] > opt.rsf_floor ? num[i] / den[i] : 0.0;
-    } else if (!opt.density) {
+    } else if (!renormalise && !opt.density) {
       out.density.clear();
     }
   });
