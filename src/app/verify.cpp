@@ -108,14 +108,18 @@ struct Recipe {
 /// The reconstructions of each transport with relaxed weights: those without relax use the
 /// frozen weights. The interpolating M4' at eps = h (exact on a lattice, not off it), and the
 /// consistent orders at the widths measured best for them on the swirl (docs/accuracy.md).
-const std::vector<Recipe>& recipes() {
-  static const std::vector<Recipe> r = {
-      {Method::plain, KernelType::m4, 1.5},           {Method::rsf, KernelType::m4, 1.5},
-      {Method::relax, KernelType::m4, 1.5},           {Method::rsf_relax, KernelType::m4, 1.5},
-      {Method::rsf, KernelType::m4prime, 1.0},        {Method::mls1, KernelType::m4, 2.25},
-      {Method::mls2, KernelType::m4, 2.25},           {Method::mls2, KernelType::gaussian, 1.5},
-      {Method::mls2_relax, KernelType::m4, 2.25},     {Method::mls2_relax, KernelType::gaussian, 1.5},
+/// --quick leaves out mls1 and the relaxed mls2, to keep the test suite's runs short.
+std::vector<Recipe> recipes(bool quick) {
+  std::vector<Recipe> r = {
+      {Method::plain, KernelType::m4, 1.5},    {Method::rsf, KernelType::m4, 1.5},
+      {Method::relax, KernelType::m4, 1.5},    {Method::rsf_relax, KernelType::m4, 1.5},
+      {Method::rsf, KernelType::m4prime, 1.0}, {Method::mls2, KernelType::m4, 2.25},
+      {Method::mls2, KernelType::gaussian, 1.5},
   };
+  if (!quick)
+    r.insert(r.end(), {{Method::mls1, KernelType::m4, 2.25},
+                       {Method::mls2_relax, KernelType::m4, 2.25},
+                       {Method::mls2_relax, KernelType::gaussian, 1.5}});
   return r;
 }
 
@@ -223,7 +227,7 @@ private:
     transport(field, h, dt, relaxed, [&](const ParticleStore<D>& ps, double t, double seconds) {
       ParticleStore<D> frozen = ps;  // unrelaxed weights: the c_p v_p they were created with
       for (std::size_t k = 0; k < frozen.size(); ++k) frozen.weight[k] = frozen.concentration[k] * frozen.nominal_volume[k];
-      for (const Recipe& r : recipes())
+      for (const Recipe& r : recipes(options_.quick))
         reconstruct_and_record(uses_relax(r.method) ? ps : frozen, r, p, div_rel, n, h, t, seconds);
     });
     // Remeshing every few steps, with frozen and with relaxed weights.

@@ -147,8 +147,9 @@ TEST(Cli, VerifyQuickWritesTheTableAndShowsTheOrdering) {
     EXPECT_GT(std::log2(std::next(e.begin())->second / e.rbegin()->second), 2.8) << run;
   }
   EXPECT_GT(rows, 100u);
-  // plain, rsf, relax, rsf+relax, remesh, remesh+relax, and the kernels and orders of recipes()
-  ASSERT_EQ(l2.size(), 12u);
+  // plain, rsf, relax, rsf+relax, remesh, remesh+relax, and the kernels and orders of
+  // recipes(quick): rsf with m4prime, mls2 with m4 and with the Gaussian
+  ASSERT_EQ(l2.size(), 9u);
   // Measured: plain 0.214, relax 0.142, rsf 0.137, remesh 0.211, remesh+relax 0.140.
   EXPECT_LT(l2["relax"], 0.75 * l2["plain"]);
   EXPECT_LT(l2["rsf"], 0.75 * l2["plain"]);
