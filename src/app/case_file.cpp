@@ -257,7 +257,7 @@ CaseConfig read_case_file(const std::string& path, const std::vector<std::string
   c.file = path;
   const fs::path base = fs::path(path).parent_path();
   const TableReader top(root, path, "",
-                        {"case", "field", "seed", "inflow", "ambient", "time", "remesh", "diffusion", "reconstruction", "average",
+                        {"case", "field", "seed", "inflow", "ambient", "source", "time", "remesh", "diffusion", "reconstruction", "average",
                          "output"});
 
   const toml::table* case_table = top.subtable("case");
@@ -375,6 +375,69 @@ CaseConfig read_case_file(const std::string& path, const std::vector<std::string
     if (!(span < INFINITY) || !(steps <= 1e9))
       throw t.error("dt", fmt::format("the run from {} to {} would take {:.3g} steps of {}; at most 1e9 are allowed",
                                       c.time.start, c.time.end, steps, c.time.dt));
+  }
+
+  if (const toml::node* sources = root.get("source")) {
+    const toml::array* arr = sources->as_array();
+    if (!arr || !arr->is_array_of_tables())
+      throw ConfigError(fmt::format("{}source: expected an array of tables ([[source]])", top.at(*sources)));
+    for (std::size_t k = 0; k < arr->size(); ++k) {
+      const TableReader t(*(*arr)[k].as_table(), path, fmt::format("source[{}]", k),
+                          {"shape", "center", "size", "radius", "width", "rate", "concentration", "start", "stop",
+                           "times", "rates"});
+      ReleaseConfig r;
+      r.shape = t.choice("shape", release_shape_choices, ReleaseShape::point);
+      r.center = t.numbers("center", n);
+      if (r.center.empty()) throw t.error("center", "missing: expected the release's centre");
+      if (r.shape == ReleaseShape::box) {
+        r.size = t.numbers("size", n);
+        if (r.size.empty()) throw t.error("size", "missing: expected the box's side lengths");
+        for (double v : r.size)
+          if (!(v > 0 && std::isfinite(v))) throw t.error("size", "expected positive side lengths");
+      } else if (t.has("size")) {
+        throw t.error("size", "only a box has a size");
+      }
+      if (r.shape == ReleaseShape::sphere) r.radius = t.positive("radius");
+      else if (t.has("radius")) throw t.error("radius", "only a sphere has a radius (a point has a width)");
+      if (r.shape == ReleaseShape::point) r.width = t.has("width") ? t.positive("width") : 0.0;
+      else if (t.has("width")) throw t.error("width", "only a point has a width");
+      const int given = int(t.has("rate")) + int(t.has("concentration")) + int(t.has("rates"));
+      if (given != 1)
+        throw t.error("rate",
+                      "give exactly one of 'rate' (tracer per time), 'concentration', or 'times' with 'rates'");
+      auto finite_non_negative = [&](const char* key, double v) {
+        if (!(std::isfinite(v) && v >= 0)) throw t.error(key, fmt::format("expected a finite number >= 0, got {}", v));
+        return v;
+      };
+      if (t.has("rates")) {
+        if (t.has("start") || t.has("stop")) throw t.error("start", "a schedule ('times', 'rates') has its own times");
+        if (!t.has("times")) throw t.error("times", "missing: 'rates' needs the 'times' they start at");
+        r.times = t.numbers("times", 0);
+        r.rates = t.numbers("rates", 0);
+        if (r.times.size() != r.rates.size() || r.times.empty())
+          throw t.error("rates", fmt::format("expected as many rates as times ({}), got {}", r.times.size(), r.rates.size()));
+        for (std::size_t i = 0; i < r.rates.size(); ++i) {
+          finite_non_negative("rates", r.rates[i]);
+          if (!std::isfinite(r.times[i])) throw t.error("times", "expected finite times");
+          if (i > 0 && !(r.times[i] > r.times[i - 1])) throw t.error("times", "expected increasing times");
+        }
+      } else {
+        if (t.has("times")) throw t.error("times", "'times' go with 'rates'");
+        const double rate = t.has("rate") ? finite_non_negative("rate", t.number("rate")) : 1.0;
+        if (t.has("concentration")) {
+          r.holds_concentration = true;
+          r.concentration = finite_non_negative("concentration", t.number("concentration"));
+        }
+        const double start = t.number("start", c.time.start);
+        if (!std::isfinite(start)) throw t.error("start", "expected a finite time");
+        r.until_end = !t.has("stop");
+        const double stop = r.until_end ? std::max(c.time.end, start) + 1 : t.number("stop");
+        if (!(stop > start) || !std::isfinite(stop)) throw t.error("stop", fmt::format("expected a time after start ({})", start));
+        r.times = {start, stop};
+        r.rates = {rate, 0.0};
+      }
+      c.sources.push_back(r);
+    }
   }
 
   const toml::table empty;

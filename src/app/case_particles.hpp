@@ -1,6 +1,6 @@
 #pragma once
-// The particles of a case at the start ([seed] and its concentration) and the patches that
-// emit more ([[inflow]] and [ambient]).
+// The particles of a case at the start ([seed] and its concentration), the patches that
+// emit more ([[inflow]] and [ambient]), and the releases inside the domain ([[source]]).
 #include <cmath>
 #include <memory>
 #include <optional>
@@ -17,6 +17,7 @@
 #include "partrans/core/particles/particles.hpp"
 #include "partrans/core/sources/inflow.hpp"
 #include "partrans/core/sources/profiles.hpp"
+#include "partrans/core/sources/release.hpp"
 #include "partrans/core/sources/seeding.hpp"
 #include "partrans/io/vtk_reader.hpp"
 
@@ -117,6 +118,38 @@ std::vector<InflowPatch<D>> make_patches(const CaseConfig& c, const std::array<b
     if (spacing <= 0) spacing = c.ambient_spacing;
   }
   return patches;
+}
+
+/// The [[source]] releases. A point's width defaults to the reconstruction's smoothing length
+/// (`spacing` the particle spacing). Each centre must lie in the field's domain.
+template <int D>
+std::vector<Release<D>> make_releases(const CaseConfig& c, const Box<D>& domain, double spacing) {
+  std::vector<Release<D>> releases;
+  for (std::size_t k = 0; k < c.sources.size(); ++k) {
+    const ReleaseConfig& rc = c.sources[k];
+    Release<D> r;
+    r.label = fmt::format("source[{}]", k);
+    r.shape = rc.shape;
+    r.center = make_vec<D>(rc.center);
+    r.size = make_vec<D>(rc.size);
+    r.radius = rc.shape == ReleaseShape::point
+                   ? (rc.width > 0 ? rc.width : c.reconstruction.epsilon * spacing)
+                   : rc.radius;
+    r.schedule = ReleaseSchedule{rc.times, rc.rates};
+    r.holds_concentration = rc.holds_concentration;
+    r.concentration = rc.concentration;
+    if (!domain.contains(r.center))
+      throw ConfigError(fmt::format("{}: {}.center: ({}) is outside the field's domain, from ({}) to ({})", c.file, r.label,
+                                    fmt::join(rc.center, ", "), fmt::join(domain.lower, ", "),
+                                    fmt::join(domain.upper, ", ")));
+    try {
+      r.check();
+    } catch (const ConfigError& e) {
+      throw ConfigError(c.file + ": " + e.what());
+    }
+    releases.push_back(r);
+  }
+  return releases;
 }
 
 }  // namespace partrans::app

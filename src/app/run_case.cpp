@@ -55,6 +55,7 @@ BuiltCase<D> build_case(const CaseConfig& c, const RunOptions& options) {
   RunPlan<D> plan = plan_run<D>(c, field, spacing);
   if (options.threads > 0) omp_set_num_threads(options.threads);
   auto transport = std::make_unique<Transport<D>>(field, std::move(particles), plan.transport, std::move(inflow));
+  transport->set_releases(make_releases<D>(c, domain, spacing));
   return BuiltCase<D>{std::move(stack), std::move(patches), std::move(plan), std::move(transport)};
 }
 
@@ -87,6 +88,9 @@ void print_summary(const CaseConfig& c, const BuiltCase<D>& run, const RunSummar
              summary.remesh, summary.in_domain);
   fmt::print("  residual    {:+.3e}  (initial + injected - outflow - no data + relax + remesh - in domain)\n",
              summary.residual);
+  if (!c.sources.empty()) {
+    fmt::print("sources: {:+.12e} released (in injected)\n", summary.released);
+  }
   if (average)
     fmt::print("time average: {} samples from t = {:g}{}\n", average->samples(), c.average.start,
                summary.steady ? fmt::format("; steady at t = {:g} (window change {:.3e} < {:g})", summary.steady_time,
@@ -140,6 +144,9 @@ RunSummary run(const CaseConfig& c, const RunOptions& options) {
       const double t1 = s == steps ? c.time.end : c.time.start + double(s) * plan.dt;
       failed_step = s, failed_time = t0;
       const StepReport report = transport.step(t0, plan.dt);
+      summary.released += report.released;
+      if (report.unreleased > 0 && summary.unreleased == 0) summary.first_unreleased = report.first_unreleased;
+      summary.unreleased += report.unreleased;
       ledger_row(s, t1, report);
       if (average && t1 >= c.average.start - 1e-9 * plan.dt && since_average++ % c.average.every == 0) {
         reconstruct_into<D>(transport.particles(), GridTargets<D>{plan.out_grid}, plan.average, sample);
@@ -195,6 +202,11 @@ RunSummary run(const CaseConfig& c, const RunOptions& options) {
   summary.steps = steps;
   summary.average_samples = average ? average->samples() : 0;
   if (!options.quiet) print_summary<D>(c, built, summary, average, progress.seconds());
+  if (summary.unreleased > 0)
+    fmt::print(stderr,
+               "partrans: warning: {:.6e} of the sources' tracer was not released: no particle within reach of {} "
+               "(the first; give the region particles, [seed] or [ambient], or a point a wider width)\n",
+               summary.unreleased, summary.first_unreleased);
   return summary;
 }
 

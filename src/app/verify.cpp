@@ -41,6 +41,8 @@
 #include "partrans/core/integrate/transport.hpp"
 #include "partrans/io/atomic_file.hpp"
 #include "partrans/io/vtk_writer.hpp"
+#include "verify_point_source.hpp"
+#include "verify_table.hpp"
 
 // Where the plotting script and Python are (src/app/CMakeLists.txt): the scripts folder
 // relative to the executable's folder once installed, the source tree's scripts folder for a
@@ -59,6 +61,8 @@ extern char** environ;
 
 namespace partrans::app {
 namespace {
+
+using namespace verify_detail;
 
 namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
@@ -86,25 +90,6 @@ struct CaseSpec {
   int gradient_mode = 4;                   ///< of the gradient perturbation's potential
 };
 
-struct Perturbation {
-  std::string name;
-  double amplitude = 0;  ///< gradient: a / peak speed; noise: relative RMS
-};
-
-/// One reconstruction of the matrix: a method with its kernel and eps / h. `label` names it
-/// in the tables: the method alone for the m4, eps = 1.5 h of the original four, else
-/// method:kernel:eps.
-struct Recipe {
-  Method method;
-  KernelType kernel;
-  double eps_over_h;
-  std::string label() const {
-    const std::string m(choice_name(method_choices, method));
-    if (kernel == KernelType::m4 && eps_over_h == 1.5) return m;
-    return fmt::format("{}:{}:{:g}", m, choice_name(kernel_choices, kernel), eps_over_h);
-  }
-};
-
 /// The reconstructions of each transport with relaxed weights: those without relax use the
 /// frozen weights. The interpolating M4' at eps = h (exact on a lattice, not off it), and the
 /// consistent orders at the widths measured best for them on the swirl (docs/accuracy.md).
@@ -121,25 +106,6 @@ std::vector<Recipe> recipes(bool quick) {
                        {Method::mls2_relax, KernelType::m4, 2.25},
                        {Method::mls2_relax, KernelType::gaussian, 1.5}});
   return r;
-}
-
-struct Row {
-  std::string case_name, perturbation;
-  double amplitude, div_rel_rms;
-  std::string method, kernel;
-  double eps_over_h;
-  std::size_t resolution;
-  double time, l1, l2, linf, mass_error, peak_ratio, seconds;
-};
-
-std::string csv_header() {
-  return "case,perturbation,amplitude,div_rel_rms,method,kernel,eps_over_h,resolution,time,l1,l2,linf,mass_error,"
-         "peak_ratio,seconds\n";
-}
-std::string csv_line(const Row& r) {
-  return fmt::format("{},{},{:.6g},{:.6e},{},{},{:g},{},{:.6g},{:.6e},{:.6e},{:.6e},{:.6e},{:.6e},{:.3f}\n",
-                     r.case_name, r.perturbation, r.amplitude, r.div_rel_rms, r.method, r.kernel, r.eps_over_h,
-                     r.resolution, r.time, r.l1, r.l2, r.linf, r.mass_error, r.peak_ratio, r.seconds);
 }
 
 /// The field particles move in, for one divergence error. `keep` owns what it refers to.
@@ -524,6 +490,26 @@ std::size_t run_verify(const VerifyOptions& options) {
     CaseRunner<2> r(swirl_case(options.quick), options, out, csv, rows);
     r.strongest_gradient_ = options.quick ? 0.05 : 0.2;
     r.run(perturbations);
+  }
+  {
+    // The continuous point source against its exact steady solution (verify_point_source.hpp).
+    PointSourceSpec spec;
+    spec.resolutions = options.quick ? std::vector<std::size_t>{25, 50} : std::vector<std::size_t>{25, 50, 100};
+    std::vector<Perturbation> errors = {{"none", 0}};
+    if (!options.quick) errors.push_back({"gradient", 0.05});
+    run_point_source(spec, errors, recipes(options.quick),
+                     [&](const Perturbation& p, double div_rel, const Recipe& recipe, std::size_t n, double t,
+                         const std::vector<double>& c, const std::vector<double>& reference, double seconds) {
+                       const auto norms = error_norms(c, reference);
+                       Row r{"point_source", p.name, p.amplitude, div_rel, recipe.label(),
+                             std::string(choice_name(kernel_choices, recipe.kernel)), recipe.eps_over_h, n, t,
+                             norms.l1, norms.l2, norms.linf, norms.mass_error, norms.peak_ratio, seconds};
+                       rows.push_back(r);
+                       csv += csv_line(r);
+                       if (!options.quiet)
+                         fmt::print("verify: {:12} {:14} a={:<5g} {:24} n={:<4} t={:<5g} l2={:.3e} ({:.1f} s)\n",
+                                    r.case_name, r.perturbation, r.amplitude, r.method, n, t, r.l2, seconds);
+                     });
   }
   if (!options.quick) {
     CaseRunner<3> r(deformation_case(options.quick), options, out, csv, rows);

@@ -114,6 +114,7 @@ TEST(Cli, VerifyQuickWritesTheTableAndShowsTheOrdering) {
   std::map<std::string, double> l2;
   std::map<std::string, std::map<std::size_t, double>> exact_field;  // "case method" -> resolution -> L2
   std::map<std::string, double> swirl_half;  // no error, T/2, finest quick resolution
+  std::map<std::string, std::map<std::size_t, double>> point_source;  // method -> resolution -> L2
   std::string line;
   std::size_t rows = 0;
   while (std::getline(csv, line)) {
@@ -124,6 +125,7 @@ TEST(Cli, VerifyQuickWritesTheTableAndShowsTheOrdering) {
     ASSERT_EQ(f.size(), 15u) << line;
     if (f[0] == "swirl" && f[1] == "gradient" && f[7] == "128" && f[8] == "0.75") l2[f[4]] = std::stod(f[10]);
     if (f[0] == "swirl" && f[1] == "none" && f[7] == "128" && f[8] == "0.75") swirl_half[f[4]] = std::stod(f[10]);
+    if (f[0] == "point_source" && f[1] == "none") point_source[f[4]][std::stoul(f[7])] = std::stod(f[10]);
     if (f[1] == "none" && ((f[0] == "rotation" && f[8] == "1") || (f[0] == "swirl" && f[8] == "1.5")))
       exact_field[f[0] + " " + f[4]][std::stoul(f[7])] = std::stod(f[10]);
   }
@@ -146,6 +148,15 @@ TEST(Cli, VerifyQuickWritesTheTableAndShowsTheOrdering) {
     ASSERT_EQ(e.size(), 3u) << run;
     EXPECT_GT(std::log2(std::next(e.begin())->second / e.rbegin()->second), 2.8) << run;
   }
+  // The continuous point source against its exact steady solution: second order from 25 to 50
+  // particles per unit length (measured 1.9 for rsf, 2.0 for mls2), mls2 within 1 % at 50
+  // (measured 0.0056).
+  for (const std::string m : {"rsf", "mls2:gaussian:1.5", "mls2:m4:2.25"}) {
+    const auto& e = point_source[m];
+    ASSERT_EQ(e.size(), 2u) << m;
+    EXPECT_GT(std::log2(e.at(25) / e.at(50)), 1.7) << m;
+  }
+  EXPECT_LT(point_source["mls2:gaussian:1.5"].at(50), 0.01);
   EXPECT_GT(rows, 100u);
   // plain, rsf, relax, rsf+relax, remesh, remesh+relax, and the kernels and orders of
   // recipes(quick): rsf with m4prime, mls2 with m4 and with the Gaussian

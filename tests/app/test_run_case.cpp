@@ -110,6 +110,48 @@ TEST(RunCase, InflowAndOutflowLedgerClosesIn2DAnd3D) {
   }
 }
 
+TEST(RunCase, SourcesReleaseTheirScheduleAndTheLedgerCloses) {
+  // In the channel (ambient fill from xmin at speed 1, outflow at xmax), a point source on a
+  // schedule and a box at a constant rate, both from t = 1, when the fill has reached them:
+  // the injected mass is the jet's plus exactly their integrals, and the ledger closes.
+  TempDir dir;
+  const std::string sources =
+      "[[source]]\nshape = \"point\"\ncenter = [0.5, 0.3]\ntimes = [1.0, 1.5, 2.0]\nrates = [2.0, 0.0, 1.0]\n"
+      "[[source]]\nshape = \"box\"\ncenter = [0.8, 0.7]\nsize = [0.2, 0.2]\nrate = 0.5\nstart = 1.0\n[time]";
+  const auto base = run_text(dir, channel_case(2), "base");
+  const auto s = run_text(dir, replace(channel_case(2), "[time]", sources), "sources");
+  EXPECT_NEAR(s.released, 2.0 * 0.5 + 1.0 * 1.0 + 0.5 * 2.0, 1e-12);
+  EXPECT_NEAR(s.injected - base.injected, s.released, 1e-12 * s.injected);
+  EXPECT_EQ(s.unreleased, 0.0);
+  EXPECT_LE(std::abs(s.residual), 1e-12 * s.injected);
+  // From t = 0 the fill reaches the point (x = 0.5, within 2 widths) only after about 0.4:
+  // what finds no particle is reported, not released, and the rest is.
+  const auto early = run_text(dir, replace(channel_case(2), "[time]",
+                                           "[[source]]\ncenter = [0.5, 0.3]\nrate = 2.0\n[time]"),
+                              "early");
+  EXPECT_GT(early.unreleased, 0.6);
+  EXPECT_LT(early.unreleased, 1.0);
+  EXPECT_NEAR(early.released + early.unreleased, 2.0 * 3.0, 1e-12);
+}
+
+TEST(RunCase, SourcesOutsideTheFieldOrWithBadRatesAreRefused) {
+  TempDir dir;
+  auto with = [&](const std::string& source) { return replace(channel_case(2), "[time]", source + "\n[time]"); };
+  EXPECT_THAT(failure_of<ConfigError>(dir, with("[[source]]\ncenter = [2.5, 0.3]\nrate = 1.0")),
+              HasSubstr("source[0].center: (2.5, 0.3) is outside the field's domain"));
+  EXPECT_THAT(failure_of<ConfigError>(dir, with("[[source]]\ncenter = [0.5, 0.3]\nrate = -1.0")),
+              HasSubstr("source[0].rate: expected a finite number >= 0, got -1"));
+  EXPECT_THAT(failure_of<ConfigError>(dir, with("[[source]]\ncenter = [0.5, 0.3]\nrate = nan")),
+              HasSubstr("source[0].rate: expected a finite number"));
+  EXPECT_THAT(failure_of<ConfigError>(dir, with("[[source]]\ncenter = [0.5, 0.3]\ntimes = [0, 1]\nrates = [1]")),
+              HasSubstr("source[0].rates: expected as many rates as times (2), got 1"));
+  EXPECT_THAT(failure_of<ConfigError>(dir, with("[[source]]\ncenter = [0.5, 0.3]")),
+              HasSubstr("source[0].rate: give exactly one of 'rate'"));
+  EXPECT_THAT(failure_of<ConfigError>(dir, with("[[source]]\nshape = \"sphere\"\ncenter = [0.5, 0.3]\nrate = 1")),
+              HasSubstr("missing key 'radius' in [source[0]]"));
+  EXPECT_FALSE(fs::exists(dir.path() / "out"));
+}
+
 TEST(RunCase, SeedOutsideTheFieldIsAnInputError) {
   TempDir dir;
   const auto msg = failure_of<InputError>(dir, replace(small_swirl_case(), "spacing = 0.025",

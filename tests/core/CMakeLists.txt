@@ -13,6 +13,7 @@ partrans_test(test_grid_scatter SOURCE reconstruct/test_grid_scatter.cpp LIBS pa
 partrans_test(test_scratch_array SOURCE detail/test_scratch_array.cpp LIBS partrans_core)
 partrans_test(test_inflow SOURCE sources/test_inflow.cpp LIBS partrans_core GTest::gmock)
 partrans_test(test_seeding SOURCE sources/test_seeding.cpp LIBS partrans_core GTest::gmock)
+partrans_test(test_release SOURCE sources/test_release.cpp LIBS partrans_core)
 partrans_test(test_profiles SOURCE sources/test_profiles.cpp LIBS partrans_core)
 partrans_test(test_particles SOURCE particles/test_particles.cpp LIBS partrans_core)
 partrans_test(test_particle_sort SOURCE particles/test_particle_sort.cpp LIBS partrans_core)
@@ -30,6 +31,7 @@ partrans_test(test_invalid_data SOURCE field/test_invalid_data.cpp LIBS partrans
 partrans_test(test_diffusion SOURCE diffusion/test_diffusion.cpp LIBS partrans_core GTest::gmock)
 partrans_test(test_time_average SOURCE reconstruct/test_time_average.cpp LIBS partrans_core)
 partrans_test(test_steady_reference SOURCE verify/test_steady_reference.cpp LIBS partrans_core)
+partrans_test(test_point_source_reference SOURCE verify/test_point_source_reference.cpp LIBS partrans_core)
 partrans_test(test_lanes SOURCE detail/test_lanes.cpp LIBS partrans_core)
 
 # The lanes again at the other vector widths (lanes.hpp): 4 doubles with AVX2 and no AVX-512,

@@ -18,6 +18,7 @@
 #include "partrans/core/reconstruct/reconstruction.hpp"
 #include "partrans/core/sources/inflow.hpp"
 #include "partrans/core/sources/profiles.hpp"
+#include "partrans/core/sources/release.hpp"
 
 namespace partrans::app {
 
@@ -171,6 +172,18 @@ struct InflowConfig {
   double spacing = 0;  ///< default: the seed spacing
 };
 
+/// A [[source]] entry: a release inside the domain (release.hpp).
+struct ReleaseConfig {
+  ReleaseShape shape = ReleaseShape::point;
+  std::vector<double> center, size;
+  double radius = 0;  ///< sphere
+  double width = 0;   ///< point: its spread; 0: the reconstruction's smoothing length
+  bool holds_concentration = false;
+  double concentration = 0;
+  std::vector<double> times, rates;  ///< the schedule; start/stop become {start, stop}, {rate, 0}
+  bool until_end = false;            ///< no stop: active to the end of the run
+};
+
 struct TimeConfig {
   TimeScheme scheme = TimeScheme::rk4;
   double start = 0, end = 0, dt = 0;
@@ -220,6 +233,7 @@ struct CaseConfig {
   FieldConfig field;
   SeedConfig seed;
   std::vector<InflowConfig> inflow;
+  std::vector<ReleaseConfig> sources;
   std::vector<Face> ambient_faces;
   double ambient_concentration = 0;
   double ambient_spacing = 0;

@@ -35,6 +35,9 @@ struct RunSummary {
   std::size_t particles = 0;         ///< at the end
   double div_rel_rms = 0;            ///< h rms(div u) / rms(|u|) over the output box at the start
   double initial = 0, injected = 0, outflow = 0, invalid = 0, relax = 0, remesh = 0, in_domain = 0, residual = 0;
+  double released = 0;    ///< by the [[source]] releases (part of `injected`)
+  double unreleased = 0;  ///< amount of rate releases that found no particle in reach
+  std::string first_unreleased;
 };
 
 /// Builds the field, particles and sources of `config`, checks them (InputError/ConfigError

@@ -32,7 +32,7 @@ inline double compensated_total(const std::vector<double>& v) {
 
 struct MassLedger {
   double initial = 0;    ///< mass seeded at t = 0
-  CompensatedSum injected;  ///< through inflow patches
+  CompensatedSum injected;  ///< through inflow patches and releases (release.hpp)
   CompensatedSum outflow;   ///< removed with particles leaving the domain
   CompensatedSum invalid;   ///< removed with particles that reached a region without data
   CompensatedSum relax;     ///< changed by the weight relaxation (docs/method.md §3)

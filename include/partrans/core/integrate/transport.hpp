@@ -8,11 +8,13 @@
 #include <cstdint>
 #include <memory>
 #include <optional>
+#include <string>
 #include <vector>
 
 #include "partrans/core/particles/boundaries.hpp"
 #include "partrans/core/diffusion/diffusion.hpp"
 #include "partrans/core/sources/inflow.hpp"
+#include "partrans/core/sources/release.hpp"
 #include "partrans/core/integrate/integrator.hpp"
 #include "partrans/core/integrate/mass_ledger.hpp"
 #include "partrans/core/particles/particle_sort.hpp"
@@ -56,6 +58,9 @@ struct StepReport {
   double min_volume_ratio = 1;  ///< min of V_p / v_p over the particles
   double max_volume_ratio = 1;
   bool remeshed = false;  ///< the particles were remeshed this step (after relaxation)
+  double released = 0;    ///< mass added by the releases (release.hpp)
+  double unreleased = 0;  ///< amount of rate releases with no particle in reach
+  std::string first_unreleased;  ///< the first such release
 };
 
 template <int D>
@@ -90,11 +95,17 @@ public:
     ledger_.in_domain = ledger_.initial;
   }
 
+  /// Releases inside the domain (release.hpp), applied at the end of every step.
+  void set_releases(std::vector<Release<D>> releases) {
+    for (const auto& r : releases) r.check();
+    releases_ = std::move(releases);
+  }
+
   /// Advances every particle from t to t + dt, in this order: (every sort_every-th step,
   /// from the first) sorting by cell, trajectories and volumes,
   /// boundaries, diffusion (random walk: positions, reflected at walls and wrapped on periodic
   /// axes; PSE: weights and c_p, by one explicit Euler step), relaxation, then (every
-  /// remesh_every-th step) remeshing, then inflow. Diffusion books nothing in the ledger: the
+  /// remesh_every-th step) remeshing, then inflow, then the releases. Diffusion books nothing in the ledger: the
   /// random walk keeps every particle and its weight, PSE conserves the total to round-off.
   /// A step allocates nothing once the particle count stops growing (and, with remeshing or
   /// PSE, the bounding box of the particles with it): every scratch array, the cell list of
@@ -119,6 +130,12 @@ public:
       const std::size_t before = particles_.size();
       inflow_->emit(field_, t, dt, particles_, ledger_);
       report.injected = particles_.size() - before;
+    }
+    if (!releases_.empty()) {
+      const ReleaseReport r = apply_releases(releases_, t, dt, particles_, ledger_);
+      report.released = r.released;
+      report.unreleased = r.unreleased;
+      report.first_unreleased = r.first_unreleased;
     }
     ledger_.in_domain = compensated_total(particles_.weight);
     if (!particles_.empty()) {
@@ -166,6 +183,7 @@ private:
   TransportOptions options_;
   Integrator<D> integrator_;
   std::optional<Inflow<D>> inflow_;
+  std::vector<Release<D>> releases_;
   MassLedger ledger_;
   std::vector<char> keep_;
   PseWorkspace<D> pse_work_;
