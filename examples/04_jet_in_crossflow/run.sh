@@ -2,7 +2,8 @@
 # Runs the jet in crossflow with every method on the sampled OpenFOAM field and compares each
 # with OpenFOAM's tracer (compare.py): plane errors printed, figures and CSV written.
 # Usage: examples/04_jet_in_crossflow/run.sh [OUTPUT_DIR] [--fine] [--methods "plain rsf ..."]
-#   methods: plain rsf relax rsf+relax remesh projection advection (default: all)
+#   methods: plain rsf relax rsf+relax mls2 mls2+relax remesh projection advection (default: all
+#   but mls2 and mls2+relax)
 #   --fine: particles at the sampled grid's spacing 1/6 (8 times as many, steps of 0.04)
 set -euo pipefail
 here="$(cd "$(dirname "$0")" && pwd)"
@@ -31,7 +32,7 @@ for method in $methods; do
   name="${tag}_${method/+/_}"
   settings=()
   case "$method" in
-    plain|rsf|relax|rsf+relax) settings=(--set "reconstruction.method=$method") ;;
+    plain|rsf|relax|rsf+relax|mls2|mls2+relax) settings=(--set "reconstruction.method=$method") ;;
     remesh) settings=(--set reconstruction.method=plain --set remesh.every=5) ;;
     projection) settings=(--set reconstruction.method=plain --set field.project=true) ;;
     advection) settings=(--set reconstruction.method=rsf --set diffusion.method=none --set output.steady_reference=true) ;;
