@@ -204,6 +204,10 @@ def select_benchmarks(names, quick):
             per_family[family] = per_family.get(family, 0) + 1
             if not quick or per_family[family] <= 2:
                 chosen.append(name)
+        elif family.startswith("ReconstructMls"):
+            # The consistent orders take tens of seconds onto 128^3 nodes; docs/accuracy.md
+            # gives their command and figures.
+            continue
         elif family.startswith("Reconstruct"):
             # Full: 10^6 particles onto 128^3 nodes for every method and kernel, and 10^7
             # particles for plain M4 only (the cost per node does not depend on the particle
