@@ -5,6 +5,8 @@
 // over the same box (nodes on the faces), epsilon = 1.5 h, no periodic images. Each
 // reconstruction goes into the same Reconstruction (reconstruct_into), as the repeated ones of
 // a run do (time average, outputs); one untimed reconstruction first allocates its arrays.
+// The mls families (10^6 particles only) are left out of `make bench`:
+//   build/bin/partrans_bench --benchmark_filter='Reconstruct(RsfM4|Mls1M4|Mls2M4)/per_axis:100/'
 //
 // Counters:
 //   kernel_evals_per_s   particle-node pairs within the kernel's support (|x_i - x_p| < 2 eps)
