@@ -430,11 +430,14 @@ CaseConfig read_case_file(const std::string& path, const std::vector<std::string
         }
         const double start = t.number("start", c.time.start);
         if (!std::isfinite(start)) throw t.error("start", "expected a finite time");
-        r.until_end = !t.has("stop");
-        const double stop = r.until_end ? std::max(c.time.end, start) + 1 : t.number("stop");
-        if (!(stop > start) || !std::isfinite(stop)) throw t.error("stop", fmt::format("expected a time after start ({})", start));
-        r.times = {start, stop};
-        r.rates = {rate, 0.0};
+        const ReleaseSchedule schedule = [&] {
+          if (!t.has("stop")) return ReleaseSchedule::from(start, rate);
+          const double stop = t.number("stop");
+          if (!(stop > start)) throw t.error("stop", fmt::format("expected a time after start ({})", start));
+          return ReleaseSchedule::between(start, stop, rate);
+        }();
+        r.times = schedule.times;
+        r.rates = schedule.rates;
       }
       c.sources.push_back(r);
     }

@@ -68,7 +68,7 @@ void run_point_source(const PointSourceSpec& spec, const std::vector<Perturbatio
         Release<2> source;
         source.center = {0, 0};
         source.radius = 1.5 * h;
-        source.schedule = ReleaseSchedule::between(0, spec.end + 1, spec.rate);
+        source.schedule = ReleaseSchedule::from(0, spec.rate);
         source.label = "point source";
         transport.set_releases({source});
         for (std::size_t s = 0; s < steps; ++s) transport.step(double(s) * dt, dt);

@@ -180,8 +180,8 @@ struct ReleaseConfig {
   double width = 0;   ///< point: its spread; 0: the reconstruction's smoothing length
   bool holds_concentration = false;
   double concentration = 0;
-  std::vector<double> times, rates;  ///< the schedule; start/stop become {start, stop}, {rate, 0}
-  bool until_end = false;            ///< no stop: active to the end of the run
+  /// The schedule: start/stop become {start, stop}, {rate, 0}; a start alone {start}, {rate}.
+  std::vector<double> times, rates;
 };
 
 struct TimeConfig {

@@ -24,6 +24,7 @@ TEST(ReleaseSchedule, AmountsAreExactIntegrals) {
   EXPECT_EQ(s.rate_at(2.0), 0.5);
   EXPECT_TRUE(s.active(3.9, 4.1));
   EXPECT_FALSE(s.active(4.0, 5.0));
+  EXPECT_DOUBLE_EQ(ReleaseSchedule::from(1.0, 2.0).amount(0, 4), 6.0);  // no end
   const auto b = ReleaseSchedule::between(0.2, 0.7, 2.0);
   double total = 0;
   for (int k = 0; k < 10; ++k) total += b.amount(0.1 * k, 0.1 * (k + 1));

@@ -41,6 +41,8 @@ struct ReleaseSchedule {
   static ReleaseSchedule between(double start, double stop, double rate) {
     return ReleaseSchedule{{start, stop}, {rate, 0.0}};
   }
+  /// `rate` from `start` on, without end.
+  static ReleaseSchedule from(double start, double rate) { return ReleaseSchedule{{start}, {rate}}; }
 
   /// Checks the schedule; `what` names it in messages.
   void check(const std::string& what) const {
