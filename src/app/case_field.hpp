@@ -1,7 +1,8 @@
 #pragma once
 // The velocity field of a case: an analytic flow or velocity files, then the divergence
-// errors added on purpose, the sampling on a grid, the noise and the projection, in this
-// order (FieldStack keeps every layer, since a perturbation borrows its base).
+// errors added on purpose, the sampling on a grid, a synthetic PIV measurement (window,
+// noise, stride, missing vectors), the projection and the storage precision, in this order
+// (FieldStack keeps every layer, since a perturbation borrows its base).
 #include <algorithm>
 #include <cmath>
 #include <functional>
@@ -22,6 +23,7 @@
 #include "partrans/core/field/invalid_data.hpp"
 #include "partrans/core/verify/analytic_flows.hpp"
 #include "partrans/core/verify/perturbations.hpp"
+#include "partrans/core/verify/synthetic_measurement.hpp"
 #include "partrans/io/units.hpp"
 #include "partrans/io/velocity_reader.hpp"
 
@@ -58,7 +60,8 @@ std::unique_ptr<VelocityField<D>> make_analytic(const CaseConfig& c) {
 
 /// The field particles move in and the fields it is built from (a perturbation borrows its
 /// base), built in this order: source (analytic or VTK), gradient perturbation, sampling on
-/// a grid, noise, projection.
+/// a grid, window, noise, stride, missing vectors (filled or kept as holes), projection,
+/// float32 storage.
 template <int D>
 struct FieldStack {
   std::vector<std::unique_ptr<VelocityField<D>>> layers;
@@ -202,12 +205,68 @@ FieldStack<D> make_field(const CaseConfig& c) {
     stack.layers.push_back(std::make_unique<GridVelocityField<D>>(grid, sample_on_grid<D>(stack.top(), grid, times),
                                                                   order, periodic, "sampled " + stack.top().describe()));
   }
+  // A synthetic PIV measurement (synthetic_measurement.hpp): the interrogation window
+  // averages the true motion, the noise is the error of each vector, then the vector spacing
+  // and the vectors a validation removed.
+  if (f.window > 1) {
+    const auto* g = stack.gridded();
+    auto snaps = g->snapshots();
+    window_average<D>(g->grid(), snaps, f.window, g->periodic());
+    stack.layers.push_back(std::make_unique<GridVelocityField<D>>(g->grid(), std::move(snaps), order, g->periodic(),
+                                                                  fmt::format("{} + window {}", g->origin(), f.window),
+                                                                  g->validity()));
+  }
   if (f.noise > 0) {
     const auto* g = stack.gridded();
     auto snaps = g->snapshots();
     add_noise<D>(g->grid(), snaps, f.noise, f.noise_seed, f.noise_window);
     stack.layers.push_back(std::make_unique<GridVelocityField<D>>(
         g->grid(), std::move(snaps), order, g->periodic(), fmt::format("{} + {:g} noise", g->origin(), f.noise)));
+  }
+  if (f.stride > 1) {
+    const auto* g = stack.gridded();
+    StridedField<D> kept;
+    try {
+      kept = keep_every<D>(g->grid(), g->snapshots(), f.stride, g->periodic(), g->validity());
+    } catch (const ConfigError& e) {
+      throw ConfigError(fmt::format("{}: field.stride: {}", c.file, e.what()));
+    }
+    const Box<D> box = kept.grid.bounds();
+    std::string domain;
+    for (int a = 0; a < D; ++a) domain += fmt::format("{}[{:g}, {:g}]", a ? " x " : "", box.lower[a], box.upper[a]);
+    const std::size_t s = f.stride;
+    const char* suffix = s % 100 / 10 == 1 ? "th" : s % 10 == 1 ? "st" : s % 10 == 2 ? "nd" : s % 10 == 3 ? "rd" : "th";
+    stack.layers.push_back(std::make_unique<GridVelocityField<D>>(
+        std::move(kept.grid), std::move(kept.snapshots), order, g->periodic(),
+        fmt::format("{} at every {}{} node (the domain ends at the last kept node: {})", g->origin(), s, suffix,
+                    domain),
+        std::move(kept.valid)));
+  }
+  if (f.missing > 0) {
+    const auto* g = stack.gridded();
+    auto snaps = g->snapshots();
+    ValidityMask valid = g->validity();  // the files' holes, with invalid = "remove"
+    std::size_t lost = 0;
+    if (f.invalid == InvalidNodes::remove) {
+      // One mask for the whole field: the holes of a single snapshot.
+      if (snaps.size() > 1)
+        throw ConfigError(fmt::format("{}: field.missing: with field.invalid = \"remove\" the holes are those of "
+                                      "the whole field, but each of its {} snapshots loses other vectors; use "
+                                      "field.invalid = \"fill\"",
+                                      c.file, snaps.size()));
+      const ValidityMask drawn = draw_missing<D>(g->grid(), f.missing, f.noise_seed, 0, g->periodic());
+      if (valid.empty()) valid.assign(drawn.size(), 1);
+      for (std::size_t k = 0; k < drawn.size(); ++k)
+        if (!drawn[k]) lost += 1, valid[k] = 0;
+    } else {
+      lost = fill_missing<D>(g->grid(), snaps, f.missing, f.noise_seed, g->periodic(), g->origin());
+    }
+    const double drawn = 100.0 * double(lost) / double(g->grid().node_count() * snaps.size());
+    stack.layers.push_back(std::make_unique<GridVelocityField<D>>(
+        g->grid(), std::move(snaps), order, g->periodic(),
+        fmt::format("{} + {:g}% missing ({:.2f}% drawn), {}", g->origin(), 100 * f.missing, drawn,
+                    f.invalid == InvalidNodes::remove ? "kept as holes" : "filled"),
+        std::move(valid)));
   }
   if (f.project) {
 #if PARTRANS_HAVE_PROJECTION

@@ -39,6 +39,17 @@ std::string resolve(const fs::path& base, const std::string& file) {
   return (p.is_absolute() ? p : base / p).lexically_normal().string();
 }
 
+/// The vectors field.missing loses are nodes without data, handled as field.invalid says:
+/// "error" (the default) refuses them, and the projection after them needs every node.
+void check_missing(const TableReader& t, const FieldConfig& f) {
+  if (f.missing > 0 && f.invalid == InvalidNodes::error)
+    throw t.error("missing", "the lost vectors are nodes without data: set field.invalid = \"fill\" (filled from "
+                             "their neighbours) or \"remove\" (kept as holes)");
+  if (f.missing > 0 && f.invalid == InvalidNodes::remove && f.project)
+    throw t.error("project", "not with missing and invalid = \"remove\": the holes have no velocity to project; "
+                             "use invalid = \"fill\"");
+}
+
 void read_field(const TableReader& t, CaseConfig& c, const fs::path& base) {
   FieldConfig& f = c.field;
   const int d = c.dimension;
@@ -54,8 +65,16 @@ void read_field(const TableReader& t, CaseConfig& c, const fs::path& base) {
   f.noise_seed = t.count("noise_seed", 1);
   f.noise_window = t.count("noise_window", 1);
   if (f.noise_window < 1) throw t.error("noise_window", "expected a window of at least 1 node");
-  for (const char* key : {"noise_seed", "noise_window"})
-    if (t.has(key) && f.noise == 0) throw t.error(key, "only with noise");
+  // A synthetic PIV measurement: window, (noise), stride, missing.
+  f.window = t.count("window", 1);
+  if (f.window < 1) throw t.error("window", "expected a width of at least 1 grid spacing");
+  f.stride = t.count("stride", 1);
+  if (f.stride < 1) throw t.error("stride", "expected an integer of at least 1 (keep every stride-th node)");
+  f.missing = t.number("missing", 0.0);
+  if (!(f.missing >= 0 && f.missing <= 0.5))
+    throw t.error("missing", fmt::format("expected a fraction of the vectors in [0, 0.5], got {}", f.missing));
+  if (t.has("noise_window") && f.noise == 0) throw t.error("noise_window", "only with noise");
+  if (t.has("noise_seed") && f.noise == 0 && f.missing == 0) throw t.error("noise_seed", "only with noise or missing");
   f.project = t.boolean("project", false);
   for (const auto& axis : t.strings("periodic")) {
     const std::size_t axes = n_axes(d);
@@ -100,15 +119,27 @@ void read_field(const TableReader& t, CaseConfig& c, const fs::path& base) {
       throw t.error(f.noise > 0 ? "noise" : "project",
                     "not with invalid = \"remove\": the field's holes have no velocity to perturb or project; "
                     "use invalid = \"fill\"");
+    if (f.invalid == InvalidNodes::remove && f.window > 1)
+      throw t.error("window", "not with invalid = \"remove\": the field's holes have no velocity to average; use "
+                              "invalid = \"fill\"");
+    check_missing(t, f);
     return;
   }
   const bool gridded = t.has("sample_shape");
+  for (const char* key : {"window", "stride", "missing"})
+    if (t.has(key) && !gridded)
+      throw t.error(key, "a synthetic PIV measurement degrades a gridded field: give sample_shape (or use type = "
+                         "\"file\")");
+  if (t.has("invalid") && f.missing == 0)
+    throw t.error("invalid", "only for field.type = \"file\", or with missing (the lost vectors' holes)");
+  f.invalid = t.choice("invalid", invalid_choices, InvalidNodes::error);
+  check_missing(t, f);
   if (f.noise > 0 && !gridded)
     throw t.error("noise", "noise is added to a gridded field: give sample_shape (or use type = \"file\")");
   if (f.project && !gridded)
     throw t.error("project", "the projection works on a gridded field, and an analytic flow is exactly "
                              "divergence-free already: give sample_shape (or use type = \"file\")");
-  for (const char* key : {"file", "files", "times", "array", "invalid", "format", "resample_shape", "pixel_size", "frame_interval",
+  for (const char* key : {"file", "files", "times", "array", "format", "resample_shape", "pixel_size", "frame_interval",
                           "davis_zero_is_invalid"})
     if (t.has(key)) throw t.error(key, "only for field.type = \"file\"");
   f.flow = t.choice("flow", flow_choices);
@@ -298,7 +329,7 @@ CaseConfig read_case_file(const std::string& path, const std::vector<std::string
                           "periodic", "invalid", "format", "resample_shape", "pixel_size", "frame_interval",
                           "davis_zero_is_invalid",
                           "gradient_amplitude", "gradient_mode", "noise", "noise_seed", "noise_window",
-                          "project"}),
+                          "window", "stride", "missing", "project"}),
              c, base);
 
   if (const toml::table* seed = top.subtable("seed")) {
@@ -445,18 +476,21 @@ CaseConfig read_case_file(const std::string& path, const std::vector<std::string
 
   const toml::table empty;
   if (const toml::table* diffusion = top.subtable("diffusion")) {
-    const TableReader t(*diffusion, path, "diffusion", {"method", "diffusivity", "seed", "epsilon"});
+    const TableReader t(*diffusion, path, "diffusion", {"method", "diffusivity", "seed", "epsilon", "width"});
     c.diffusion.method = t.choice("method", diffusion_choices);
     c.diffusion.diffusivity =
         c.diffusion.method == DiffusionMethod::none ? t.number("diffusivity", 0.0) : t.positive("diffusivity");
     c.diffusion.seed = t.count("seed", 1);
     c.diffusion.epsilon = t.positive("epsilon", 1.5);
+    c.diffusion.width = t.choice("width", pse_width_choices, PseWidth::uniform);
     // With method = "none" the other keys are kept but unused, so that diffusion can be
     // switched off (e.g. with --set diffusion.method=none) without editing them out.
     if (t.has("seed") && c.diffusion.method == DiffusionMethod::pse)
       throw t.error("seed", "only with method = \"random_walk\"");
     if (t.has("epsilon") && c.diffusion.method == DiffusionMethod::random_walk)
       throw t.error("epsilon", "only with method = \"pse\"");
+    if (t.has("width") && c.diffusion.method == DiffusionMethod::random_walk)
+      throw t.error("width", "only with method = \"pse\"");
   }
   if (const toml::table* remesh = top.subtable("remesh")) {
     const TableReader t(*remesh, path, "remesh", {"every", "spacing"});

@@ -5,6 +5,7 @@
 #include <array>
 #include <cmath>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <fmt/format.h>
@@ -33,6 +34,20 @@ struct RunPlan {
   std::vector<char> write_at;     ///< write_at[s]: write after step s (0: the initial state)
 };
 
+/// The smallest spacing at which the case creates particles (the seed lattice, the inflow and
+/// ambient patches, the remeshing lattice) and the key that gives it; 0 and "" with none.
+inline std::pair<double, std::string> smallest_spacing(const CaseConfig& c) {
+  std::pair<double, std::string> best{0.0, ""};
+  auto consider = [&](double h, std::string key) {
+    if (h > 0 && (best.first == 0 || h < best.first)) best = {h, std::move(key)};
+  };
+  if (c.seed.enabled) consider(c.seed.spacing, "seed.spacing");
+  for (std::size_t k = 0; k < c.inflow.size(); ++k) consider(c.inflow[k].spacing, fmt::format("inflow[{}].spacing", k));
+  if (!c.ambient_faces.empty()) consider(c.ambient_spacing, "ambient.spacing");
+  if (c.remesh.every) consider(c.remesh.spacing, "remesh.spacing");
+  return best;
+}
+
 /// The plan of `c` in `field`; `spacing` is the particle spacing (from [seed] or the first
 /// patch). Throws ConfigError or InputError naming the case file and key.
 template <int D>
@@ -59,7 +74,9 @@ RunPlan<D> plan_run(const CaseConfig& c, const VelocityField<D>& field, double s
     topt.diffusion = c.diffusion.method;
     topt.diffusivity = c.diffusion.diffusivity;
     topt.diffusion_seed = c.diffusion.seed;
-    topt.pse_epsilon = c.diffusion.epsilon * spacing;
+    topt.pse_width = c.diffusion.width;
+    // uniform: one width, epsilon particle spacings; volume: epsilon is eps_p / V_p^(1/D).
+    topt.pse_epsilon = c.diffusion.width == PseWidth::uniform ? c.diffusion.epsilon * spacing : c.diffusion.epsilon;
   }
 
   ReconstructionOptions<D> ropt;
@@ -121,11 +138,26 @@ RunPlan<D> plan_run(const CaseConfig& c, const VelocityField<D>& field, double s
                                   c.file, topt.diffusivity, 2 * topt.diffusivity * dt, dt));
   // PSE with explicit steps: D dt / eps^2 <= 1/4 keeps the weights positive on any even
   // spread of particles (diffusion.hpp); checked here so a run does not stop half-way.
-  if (topt.diffusion == DiffusionMethod::pse && topt.diffusivity * dt / (topt.pse_epsilon * topt.pse_epsilon) > 0.25)
+  if (topt.diffusion == DiffusionMethod::pse && topt.pse_width == PseWidth::uniform &&
+      topt.diffusivity * dt / (topt.pse_epsilon * topt.pse_epsilon) > 0.25)
     throw ConfigError(fmt::format("{}: diffusion: D dt / eps^2 = {:.3g} is above 1/4, where PSE steps become unstable; "
                                   "reduce time.dt to at most {:.3g} or raise diffusion.epsilon",
                                   c.file, topt.diffusivity * dt / (topt.pse_epsilon * topt.pse_epsilon),
                                   0.25 * topt.pse_epsilon * topt.pse_epsilon / topt.diffusivity));
+  // With widths from the volumes, the narrowest kernel is epsilon times the smallest spacing
+  // the case creates particles at (a flow that compresses them narrows it further: the
+  // check in each step stays the guard).
+  if (topt.diffusion == DiffusionMethod::pse && topt.pse_width == PseWidth::volume) {
+    const auto [h, key] = smallest_spacing(c);
+    const double eps = topt.pse_epsilon * h;
+    if (h > 0 && topt.diffusivity * dt / (eps * eps) > 0.25)
+      throw ConfigError(
+          fmt::format("{}: diffusion: D dt / eps^2 = {:.3g} is above 1/4 for the narrowest kernel, "
+                      "eps = diffusion.epsilon x {} ({}, the smallest particle spacing of the case), "
+                      "where PSE steps become unstable; reduce time.dt to at most {:.3g} or raise "
+                      "diffusion.epsilon",
+                      c.file, topt.diffusivity * dt / (eps * eps), h, key, 0.25 * eps * eps / topt.diffusivity));
+  }
 
   return RunPlan<D>{topt, ropt, average_ropt, out_grid, std::move(probes), div_stats, steps, dt, std::move(write_at)};
 }

@@ -9,6 +9,8 @@
 #include <string>
 #include <vector>
 
+#include <fmt/format.h>
+
 #include "case_text.hpp"
 #include "partrans/app/case_config.hpp"
 #include "partrans/core/error.hpp"
@@ -210,6 +212,79 @@ TEST(CaseFile, NoiseAndProjectionNeedAGriddedField) {
               HasSubstr("field.gradient_mode: only with gradient_amplitude"));
 }
 
+TEST(CaseFile, SyntheticPivKeysTheirDefaultsAndChecks) {
+  TempDir dir;
+  const auto plain = read_case_file(dir.file("plain.toml", small_swirl_case()));
+  EXPECT_EQ(plain.field.window, 1u);
+  EXPECT_EQ(plain.field.stride, 1u);
+  EXPECT_EQ(plain.field.missing, 0.0);
+  EXPECT_EQ(plain.field.invalid, partrans::app::InvalidNodes::error);
+  const std::string sampled = replace(small_swirl_case(), "period = 1.5", "period = 1.5\nsample_shape = [33, 33]");
+  const auto with_keys = [&](const std::string& keys) {
+    return replace(sampled, "sample_shape = [33, 33]", "sample_shape = [33, 33]\n" + keys);
+  };
+  const auto c = read_case_file(dir.file(
+      "piv.toml", with_keys("window = 4\nstride = 2\nmissing = 0.03\ninvalid = \"fill\"\nnoise_seed = 5")));
+  EXPECT_EQ(c.field.window, 4u);
+  EXPECT_EQ(c.field.stride, 2u);
+  EXPECT_DOUBLE_EQ(c.field.missing, 0.03);
+  EXPECT_EQ(c.field.invalid, partrans::app::InvalidNodes::fill);
+  EXPECT_EQ(c.field.noise_seed, 5u);  // seeds the missing vectors without noise
+  const auto with = [&](const std::string& keys) { return error_of(with_keys(keys)); };
+  EXPECT_THAT(with("window = 0"), HasSubstr("field.window: expected a width of at least 1 grid spacing"));
+  EXPECT_THAT(with("window = 1.5"), HasSubstr("field.window: expected a non-negative integer"));
+  EXPECT_THAT(with("stride = 0"), HasSubstr("field.stride: expected an integer of at least 1"));
+  EXPECT_THAT(with("missing = 0.6\ninvalid = \"fill\""),
+              HasSubstr("field.missing: expected a fraction of the vectors in [0, 0.5], got 0.6"));
+  EXPECT_THAT(with("missing = -0.1"), HasSubstr("field.missing: expected a fraction of the vectors in [0, 0.5]"));
+  // Lost vectors are holes: field.invalid says what becomes of them, "error" refuses them.
+  const std::string holes = "set field.invalid = \"fill\" (filled from their neighbours) or \"remove\"";
+  EXPECT_THAT(with("missing = 0.02"), HasSubstr("field.missing: the lost vectors are nodes without data: " + holes));
+  EXPECT_THAT(with("missing = 0.02\ninvalid = \"error\""), HasSubstr("field.missing: the lost vectors"));
+  EXPECT_THAT(with("missing = 0.02\ninvalid = \"remove\"\nproject = true"),
+              HasSubstr("field.project: not with missing and invalid = \"remove\""));
+  EXPECT_EQ(with("missing = 0.02\ninvalid = \"remove\"\nnoise = 0.01"), "");  // the noise comes before the holes
+  EXPECT_THAT(with("invalid = \"fill\""), HasSubstr("field.invalid: only for field.type = \"file\", or with missing"));
+  EXPECT_THAT(with("noise_seed = 3"), HasSubstr("field.noise_seed: only with noise or missing"));
+  // Only for gridded fields.
+  for (const char* key : {"window = 2", "stride = 2", "missing = 0.01"})
+    EXPECT_THAT(error_of(replace(small_swirl_case(), "period = 1.5", std::string("period = 1.5\n") + key)),
+                HasSubstr(fmt::format("field.{}: a synthetic PIV measurement degrades a gridded field: give "
+                                      "sample_shape",
+                                      std::string(key).substr(0, std::string(key).find(' ')))));
+  // A file's holes kept with "remove" have no velocity to average; lost vectors need invalid.
+  const std::string from_file = replace(small_swirl_case(), "type = \"analytic\"\nflow = \"swirl\"\nperiod = 1.5",
+                                        "type = \"file\"\nfile = \"u.vti\"");
+  EXPECT_THAT(error_of(replace(from_file, "file = \"u.vti\"", "file = \"u.vti\"\ninvalid = \"remove\"\nwindow = 3")),
+              HasSubstr("field.window: not with invalid = \"remove\": the field's holes have no velocity to average"));
+  EXPECT_THAT(error_of(replace(from_file, "file = \"u.vti\"", "file = \"u.vti\"\nmissing = 0.01")),
+              HasSubstr("field.missing: the lost vectors are nodes without data"));
+  EXPECT_EQ(error_of(replace(from_file, "file = \"u.vti\"",
+                             "file = \"u.vti\"\ninvalid = \"remove\"\nstride = 2\nmissing = 0.01")),
+            "");
+}
+
+// diffusion.width: "uniform" by default, "volume" with epsilon as the ratio to V_p^(1/D);
+// only with method = "pse", like epsilon.
+TEST(CaseFile, PseWidthReadsWithPseOnly) {
+  const std::string swirl = small_swirl_case();
+  const std::string pse = swirl + "\n[diffusion]\nmethod = \"pse\"\ndiffusivity = 1e-4\n";
+  TempDir dir;
+  const auto c = read_case_file(dir.file("pse.toml", pse));
+  EXPECT_EQ(c.diffusion.width, partrans::PseWidth::uniform);
+  EXPECT_DOUBLE_EQ(c.diffusion.epsilon, 1.5);
+  const auto v = read_case_file(dir.file("volume.toml", pse + "width = \"volume\"\nepsilon = 2\n"));
+  EXPECT_EQ(v.diffusion.width, partrans::PseWidth::volume);
+  EXPECT_DOUBLE_EQ(v.diffusion.epsilon, 2.0);
+  EXPECT_THAT(error_of(pse + "width = \"variable\"\n"),
+              HasSubstr("diffusion.width: 'variable' is not one of: uniform, volume"));
+  EXPECT_THAT(error_of(swirl + "\n[diffusion]\nmethod = \"random_walk\"\ndiffusivity = 1e-4\nwidth = \"volume\"\n"),
+              HasSubstr("diffusion.width: only with method = \"pse\""));
+  // Kept but unused with method = "none", as the other keys.
+  EXPECT_NO_THROW(
+      read_case_file(dir.file("none.toml", swirl + "\n[diffusion]\nmethod = \"none\"\nwidth = \"volume\"\n")));
+}
+
 TEST(CaseFile, RemeshNeedsAStepCount) {
   EXPECT_THAT(error_of(small_swirl_case() + "\n[remesh]\nevery = 0\n"),
               HasSubstr("remesh.every: expected a number of steps of at least 1"));
@@ -318,6 +393,9 @@ TEST(CaseFile, EveryNameOfEveryChoiceTableReadsAsItsValue) {
   expect_every_choice_reads(precision_choices, "field.precision", [](const CaseConfig& c) { return c.field.precision; });
   expect_every_choice_reads(partrans::diffusion_choices, "diffusion.method",
                             [](const CaseConfig& c) { return c.diffusion.method; }, {"diffusion.diffusivity=1e-4"});
+  expect_every_choice_reads(partrans::pse_width_choices, "diffusion.width",
+                            [](const CaseConfig& c) { return c.diffusion.width; },
+                            {"diffusion.method=\"pse\"", "diffusion.diffusivity=1e-4"});
   {  // the gaussian takes sigma, the others the case's radius
     TempDir dir;
     const auto path = dir.file("case.toml", replace(small_swirl_case(), "radius = 0.15", "sigma = 0.15"));
@@ -408,6 +486,7 @@ TEST(CaseFile, EveryChoiceNameIsDocumented) {
   expect_documented(partrans::time_scheme_choices);
   expect_documented(partrans::interpolation_choices);
   expect_documented(partrans::diffusion_choices);
+  expect_documented(partrans::pse_width_choices);
   expect_documented(partrans::volume_source_choices);
   expect_documented(partrans::profile_choices);
   expect_documented(partrans::patch_shape_choices);

@@ -353,6 +353,15 @@ TEST(RunCase, DiffusionFromTheCaseFileKeepsTheLedgerClosed) {
   // An unstable PSE step is refused before anything is written.
   EXPECT_THAT(failure_of<ConfigError>(dir, still + "\n[diffusion]\nmethod = \"pse\"\ndiffusivity = 1.0\n"),
               HasSubstr("diffusion: D dt / eps^2 = 7.11 is above 1/4"));
+  // Widths from the volumes: the ledger closes, and the check is made on the narrowest kernel,
+  // epsilon times the smallest spacing the case creates particles at.
+  const std::string volume = "\n[diffusion]\nmethod = \"pse\"\nwidth = \"volume\"\ndiffusivity = ";
+  const auto v = run_text(dir, still + volume + "0.001\n", "volume");
+  EXPECT_LE(std::abs(v.residual), 1e-12 * v.initial);
+  EXPECT_NEAR(v.in_domain, v.initial, 1e-12 * v.initial);
+  EXPECT_THAT(failure_of<ConfigError>(dir, still + volume + "1.0\n"),
+              HasSubstr("diffusion: D dt / eps^2 = 7.11 is above 1/4 for the narrowest kernel, eps = diffusion.epsilon "
+                        "x 0.025 (seed.spacing, the smallest particle spacing of the case)"));
 }
 
 TEST(RunCase, SteadyReleaseEndsWhenTheAveragedFieldSettles) {
@@ -483,6 +492,39 @@ TEST(RunCase, ImpossibleSettingsAreRefusedBeforeTheRun) {
   EXPECT_THAT(failure_of<ConfigError>(d, replace(channel_case(2), "shape = \"disc\"", "shape = \"face\"")),
               HasSubstr("ambient.faces: xmin: the patch holds no emission point at spacing 0.05 (the patches "
                         "listed before it cover it)"));
+}
+
+TEST(RunCase, SyntheticPivDegradesASampledFlowAndSaysHow) {
+  // The 2D channel sampled on 41 x 21 nodes, then measured: window, noise, every 2nd node,
+  // 3% of the vectors lost. The run's log names each step; the holes filled move every
+  // particle, those kept ("remove") take the particles that reach them into the ledger.
+  const std::string base = replace(replace(channel_case(2), "velocity = [1.0, 0]",
+                                           "velocity = [1.0, 0]\nsample_shape = [41, 21]\nwindow = 3\nnoise = 0.02\n"
+                                           "stride = 2\nmissing = 0.03\ninvalid = \"fill\""),
+                                   "end = 3.0", "end = 1.0");
+  TempDir dir;
+  const auto config = read_case_file(dir.file("case.toml", base));
+  ::testing::internal::CaptureStdout();
+  ::testing::internal::CaptureStderr();  // the progress lines
+  const auto filled = run_case(config, {(dir.path() / "f").string(), 0, false});
+  (void)::testing::internal::GetCapturedStderr();
+  const std::string log = ::testing::internal::GetCapturedStdout();
+  EXPECT_THAT(log, HasSubstr("sampled uniform flow"));
+  EXPECT_THAT(log, HasSubstr(" + window 3 + 0.02 noise at every 2nd node (the domain ends at the last kept node: "
+                             "[0, 2] x [0, 1]) + 3% missing ("));
+  EXPECT_THAT(log, HasSubstr("% drawn), filled: 21x11 uniform grid"));
+  EXPECT_EQ(filled.invalid, 0.0);
+  EXPECT_GT(filled.div_rel_rms, 1e-3);  // the exact flow has none
+  EXPECT_LE(std::abs(filled.residual), 1e-12 * filled.injected);
+  // 20% lost, so that the jet's strip (about 11 x 5 nodes by the end) holds some holes.
+  const std::string remove = replace(base, "invalid = \"fill\"", "invalid = \"remove\"");
+  const auto removed = run_text(dir, replace(remove, "missing = 0.03", "missing = 0.2"), "r");
+  EXPECT_GT(removed.invalid, 0.0);
+  EXPECT_LT(removed.particles, filled.particles);
+  EXPECT_LE(std::abs(removed.residual), 1e-12 * removed.injected);
+  EXPECT_THAT(failure_of<ConfigError>(dir, replace(base, "stride = 2", "stride = 30")),
+              HasSubstr("field.stride: keep_every: a stride of 30 leaves 1 of the 21 nodes along y; expected at "
+                        "least 2"));
 }
 
 TEST(RunCase, Float32NeedsAGriddedField) {

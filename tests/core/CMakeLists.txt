@@ -25,6 +25,7 @@ partrans_test(test_transport SOURCE integrate/test_transport.cpp LIBS partrans_c
 partrans_test(test_projection SOURCE correct/test_projection.cpp LIBS partrans_projection GTest::gmock)
 partrans_test(test_remesh SOURCE correct/test_remesh.cpp LIBS partrans_core GTest::gmock)
 partrans_test(test_perturbations SOURCE verify/test_perturbations.cpp LIBS partrans_core)
+partrans_test(test_synthetic_measurement SOURCE verify/test_synthetic_measurement.cpp LIBS partrans_core GTest::gmock)
 partrans_test(test_reference SOURCE verify/test_reference.cpp LIBS partrans_core)
 partrans_test(test_error_norms SOURCE verify/test_error_norms.cpp LIBS partrans_core)
 partrans_test(test_invalid_data SOURCE field/test_invalid_data.cpp LIBS partrans_core GTest::gmock)

@@ -43,6 +43,7 @@ TEST(Choice, EveryCoreTableIsConsistent) {
   expect_consistent(time_scheme_choices);
   expect_consistent(interpolation_choices);
   expect_consistent(diffusion_choices);
+  expect_consistent(pse_width_choices);
   expect_consistent(method_choices);
   expect_consistent(volume_source_choices);
   expect_consistent(profile_choices);

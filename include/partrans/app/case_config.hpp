@@ -118,17 +118,21 @@ struct FieldConfig {
   double frame_interval = 0;       ///< time between PIV frames, in case.time_unit
   std::string array = "U";
   bool davis_zero_is_invalid = true;  ///< DaVis text exports: exact (0, 0) vectors are invalid
-  InvalidNodes invalid = InvalidNodes::error;
+  InvalidNodes invalid = InvalidNodes::error;  ///< holes of the files, and the `missing` vectors
   // both
   Interpolation interpolation = Interpolation::linear;  ///< gridded fields
   Precision precision = Precision::float64;
   std::array<bool, 3> periodic{};        ///< by axis (the first `dimension` used)
-  // divergence errors added on purpose, and the projection (applied in this order)
+  // divergence errors added on purpose, a synthetic PIV measurement and the projection
+  // (applied in this order: gradient, sampling, window, noise, stride, missing, projection)
   double gradient_amplitude = 0;  ///< a of u + a g(t) grad(phi)
   int gradient_mode = 1;          ///< m of phi
+  std::size_t window = 1;         ///< centred top-hat (interrogation window) of this many spacings
   double noise = 0;               ///< relative Gaussian noise on a gridded field
-  std::uint64_t noise_seed = 1;
+  std::uint64_t noise_seed = 1;   ///< of the noise and of the missing vectors
   std::size_t noise_window = 1;   ///< moving-average window in nodes
+  std::size_t stride = 1;         ///< keep every stride-th node along each axis
+  double missing = 0;             ///< fraction of vectors lost per snapshot (holes: `invalid`)
   bool project = false;           ///< Helmholtz-Hodge projection of a gridded field
 };
 
@@ -136,7 +140,8 @@ struct DiffusionConfig {
   DiffusionMethod method = DiffusionMethod::none;
   double diffusivity = 0;       ///< D (length^2 per time)
   std::uint64_t seed = 1;       ///< random walk
-  double epsilon = 1.5;         ///< PSE kernel width over the particle spacing
+  double epsilon = 1.5;         ///< PSE kernel width over the particle spacing (volume: over V_p^(1/D))
+  PseWidth width = PseWidth::uniform;  ///< PSE: one width, or each particle's from its volume
 };
 
 struct RemeshConfig {

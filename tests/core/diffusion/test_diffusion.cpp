@@ -5,7 +5,12 @@
 // and periodic axes; 1 and 2 threads give the same bits; the random walk does not depend on
 // the order of the store; PSE with D = 0 changes nothing, conserves the total to round-off,
 // keeps a uniform concentration uniform with volumes away from the nominal ones, and gives the
-// same bits with a reused workspace.
+// same bits with a reused workspace. With a width per particle (PseWidth::volume) on two
+// lattices of spacings h and h / 4: the total is conserved to round-off, 1 and 3 threads give
+// the same bits, a pair exchanges with the mean width antisymmetrically, one lattice gives the
+// uniform result, the operator converges away from the interface and weakly (not pointwise in
+// the band at the jump), and a Gaussian blob spreads as the exact one; the uniform entry points
+// give the uniform call's bits.
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <omp.h>
@@ -508,4 +513,315 @@ TEST(Diffusion, RejectsBadOptionsWithAMessage) {
   ParticleStore<2> ps = blob<2>({0.5, 0.5}, 0.1, 0.02, 0.2);
   EXPECT_THAT([&] { pse_exchange<2>(ps, unit_box<2>(), {}, 1e-3, 0.02, 0.2); },  // D dt / eps^2 = 0.5
               ::testing::ThrowsMessage<ConfigError>(::testing::HasSubstr("pse: explicit step unstable")));
+}
+
+// ---- PSE with a width per particle (PseWidth::volume) ----
+
+namespace {
+
+/// Two lattices side by side over the unit box: spacing `coarse` for x < `split`, `coarse /
+/// ratio` beyond, concentration c0.
+template <int D>
+ParticleStore<D> two_lattices(double coarse, double ratio, double split, const ScalarFunction<D>& c0) {
+  Box<D> left = unit_box<D>(), right = unit_box<D>();
+  left.upper[0] = split, right.lower[0] = split;
+  ParticleStore<D> ps;
+  seed_lattice<D>(ps, left, coarse, c0);
+  seed_lattice<D>(ps, right, coarse / ratio, c0);
+  return ps;
+}
+
+template <int D>
+ScalarFunction<D> gaussian(const Vec<D>& centre, double s) {
+  return [=](const Vec<D>& x) {
+    double r2 = 0;
+    for (int a = 0; a < D; ++a) r2 += (x[a] - centre[a]) * (x[a] - centre[a]);
+    return std::exp(-r2 / (2 * s * s));
+  };
+}
+
+template <int D>
+std::array<bool, D> all_periodic() {
+  std::array<bool, D> p;
+  p.fill(true);
+  return p;
+}
+
+}  // namespace
+
+// Two lattices of spacing h and h/4 side by side, volumes further scattered by e^{+-0.3}
+// (widths over a factor 5.5), a wall along x and periodic y (z): the total changes by less
+// than 1e-13 relative, the returned change agrees, and c_p moves with the weight.
+TYPED_TEST(Diffusion, PseVolumeWidthConservesTheTotalAcrossTwoLattices) {
+  constexpr int D = TypeParam::value;
+  const double h = D == 2 ? 0.05 : 0.1, ratio = 1.5, diffusivity = 1e-3;
+  ParticleStore<D> ps = two_lattices<D>(h, 4, 0.5, gaussian<D>(filled<D>(0.5), 0.15));
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> shift(-0.3, 0.3);
+  for (std::size_t p = 0; p < ps.size(); ++p) {
+    ps.log_volume[p] += shift(rng);
+    ps.weight[p] = ps.concentration[p] * std::exp(ps.log_volume[p]);
+  }
+  std::array<bool, D> per{};
+  for (int a = 1; a < D; ++a) per[a] = true;
+  const ParticleStore<D> before = ps;
+  const double eps_min = ratio * h / 4 * std::exp(-0.3);
+  const double dt = 0.05 * eps_min * eps_min / diffusivity;
+  double change = 0;
+  PseWorkspace<D> work;
+  for (int n = 0; n < (D == 2 ? 3 : 1); ++n)
+    change += pse_exchange<D>(ps, unit_box<D>(), per, diffusivity, PseWidth::volume, ratio, dt, work);
+  const double m0 = compensated_total(before.weight), m1 = compensated_total(ps.weight);
+  std::printf("[   info   ] D=%d, %zu particles: mass change %.2e relative (returned %.2e)\n", D, ps.size(),
+              (m1 - m0) / m0, change / m0);
+  EXPECT_LT(std::abs(m1 - m0), 1e-13 * m0);
+  EXPECT_LT(std::abs(change - (m1 - m0)), 1e-13 * m0);
+  double moved = 0;
+  for (std::size_t p = 0; p < ps.size(); ++p) {
+    moved = std::max(moved, std::abs(ps.weight[p] - before.weight[p]) / before.weight[p]);
+    ASSERT_NEAR(ps.concentration[p] - before.concentration[p],
+                (ps.weight[p] - before.weight[p]) / std::exp(ps.log_volume[p]), 1e-12);
+  }
+  EXPECT_GT(moved, 1e-4);  // the exchange did something
+}
+
+// 1 and 3 threads: the same bits with volume widths, through the transport step (walls, a
+// periodic x axis, a flow that moves the particles between the steps).
+TYPED_TEST(Diffusion, PseVolumeWidthSameBitsAtOneAndThreeThreads) {
+  constexpr int D = TypeParam::value;
+  const double h = D == 2 ? 0.04 : 0.1;
+  const UniformFlow<D> f(unit_box<D>(), filled<D>(0.1), {true});
+  const ParticleStore<D> ps = two_lattices<D>(h, 4, 0.5, gaussian<D>(filled<D>(0.5), 0.15));
+  const int saved = omp_get_max_threads();
+  auto run = [&](int threads) {
+    omp_set_num_threads(threads);
+    TransportOptions opt;
+    opt.diffusion = DiffusionMethod::pse;
+    opt.pse_width = PseWidth::volume;
+    opt.diffusivity = 1e-3;
+    opt.pse_epsilon = 1.5;
+    Transport<D> tr(f, ps, opt);
+    for (int n = 0; n < 4; ++n) tr.step(n * 0.02, 0.02);
+    return tr.particles();
+  };
+  const ParticleStore<D> one = run(1), three = run(3);
+  omp_set_num_threads(saved);
+  expect_same_bits(one, three);
+  EXPECT_NE(one.weight, ps.weight);
+}
+
+// The uniform width through every entry point gives the bits of the uniform call: the
+// overload without a width, PseWidth::uniform, and diffuse() with DiffusionOptions.
+TEST(Pse, UniformWidthIsTheUniformCall) {
+  const ParticleStore<2> ps = two_lattices<2>(0.04, 4, 0.5, gaussian<2>({0.5, 0.5}, 0.15));
+  const double eps = 0.03, dt = 0.05 * eps * eps / 1e-3;
+  ParticleStore<2> a = ps, b = ps, c = ps;
+  const double ca = pse_exchange<2>(a, unit_box<2>(), {true, false}, 1e-3, eps, dt);
+  const double cb = pse_exchange<2>(b, unit_box<2>(), {true, false}, 1e-3, PseWidth::uniform, eps, dt);
+  DiffusionOptions opt;
+  opt.method = DiffusionMethod::pse;
+  opt.diffusivity = 1e-3;
+  opt.epsilon = eps;
+  const double cc = diffuse<2>(c, unit_box<2>(), {true, false}, opt, dt, 1);
+  expect_same_bits(a, b);
+  expect_same_bits(a, c);
+  EXPECT_EQ(ca, cb);
+  EXPECT_EQ(ca, cc);
+}
+
+// A pair of particles of different volumes exchanges with the mean width eps_pq = (eps_p +
+// eps_q) / 2 in eta and in 1 / eps^2, and the two changes are opposite bit for bit, in either
+// order in the store; a third particle out of reach of both changes nothing.
+TEST(Pse, VolumeWidthPairUsesTheMeanWidthAntisymmetrically) {
+  const double vp = 1e-4, vq = 27e-4, ratio = 1.5, diffusivity = 0.01, dt = 1e-3;
+  const Vec<2> xp{0.4, 0.5}, xq{0.45, 0.52};
+  for (bool swapped : {false, true}) {
+    ParticleStore<2> ps;
+    if (swapped)
+      ps.add(xq, vq, 1.0), ps.add(xp, vp, 3.0);
+    else
+      ps.add(xp, vp, 3.0), ps.add(xq, vq, 1.0);
+    ps.add({0.95, 0.95}, vp, 2.0);
+    const ParticleStore<2> before = ps;
+    const double change = pse_exchange<2>(ps, unit_box<2>(), {}, diffusivity, PseWidth::volume, ratio, dt);
+    const std::size_t p = swapped ? 1 : 0, q = swapped ? 0 : 1;
+    const double dp = ps.weight[p] - before.weight[p], dq = ps.weight[q] - before.weight[q];
+    // The two deltas cancel exactly (their sum is returned); the weights round on their own.
+    EXPECT_EQ(change, 0.0);
+    EXPECT_NEAR(dp, -dq, 1e-12 * std::abs(dp));
+    EXPECT_EQ(ps.weight[2], before.weight[2]);
+    // By hand: eps_p = 1.5 sqrt(V_p) = 0.015, eps_q = 0.078, eps_pq = 0.0465.
+    const double ep = ratio * std::sqrt(vp), eq = ratio * std::sqrt(vq), epq = 0.5 * (ep + eq);
+    const Vec<2> dx{xp[0] - xq[0], xp[1] - xq[1]};
+    const double expected =
+        dt * diffusivity * (vp * 1.0 * vq - vq * 3.0 * vp) * PseKernel::value<2>(dx, epq) / (epq * epq);
+    EXPECT_NEAR(dp, expected, 1e-12 * std::abs(expected));
+    EXPECT_LT(dp, 0);  // from the higher concentration to the lower
+  }
+}
+
+// On one lattice every eps_p is ratio h (to round-off, exp(ln h^D / D)): the volume widths
+// give the uniform result with eps = ratio h, within round-off.
+TYPED_TEST(Diffusion, PseVolumeWidthOnOneLatticeIsTheUniformWidth) {
+  constexpr int D = TypeParam::value;
+  const double h = D == 2 ? 0.02 : 0.05, ratio = 1.5, diffusivity = 1e-3, eps = ratio * h;
+  const ParticleStore<D> ps = blob<D>(filled<D>(0.5), 0.1, h, 0.4);
+  const double dt = 0.2 * eps * eps / diffusivity;
+  std::array<bool, D> per{};
+  per[0] = true;
+  ParticleStore<D> uni = ps, vol = ps;
+  pse_exchange<D>(uni, unit_box<D>(), per, diffusivity, eps, dt);
+  pse_exchange<D>(vol, unit_box<D>(), per, diffusivity, PseWidth::volume, ratio, dt);
+  double scale = 0, worst = 0;
+  for (std::size_t p = 0; p < ps.size(); ++p) {
+    scale = std::max(scale, std::abs(uni.weight[p] - ps.weight[p]));
+    worst = std::max(worst, std::abs(vol.weight[p] - uni.weight[p]));
+  }
+  std::printf("[   info   ] D=%d: volume against uniform width, max |difference| %.2e of the largest change %.2e\n", D,
+              worst, scale);
+  EXPECT_GT(scale, 0.0);
+  EXPECT_LT(worst, 1e-12 * scale);
+}
+
+// Accuracy across an interface: two lattices, spacing h for x < 1/2 and h / k beyond, in the
+// periodic unit box (interfaces at x = 1/2 and x = 0), c = 1 + cos(2 pi (x - 1/8)) cos(2 pi y)
+// (its gradient crosses both interfaces). One exchange of length dt gives Delta Gamma_p / dt ~
+// V_p D lap c(x_p); the error e_p = Delta Gamma_p / (dt V_p) - D lap c(x_p), relative to
+// max |D lap c| = 8 pi^2 D: in L2 over the particles (weighted by V_p), in max norm over the
+// band within R eps_c = 4.5 h of an interface (the particles with partners of other widths)
+// and over the particles at least 0.15 from both; and weakly, |sum_p e_p phi_p V_p| against
+// phi = c - 1 (over sum_p |D lap c phi| V_p).
+struct InterfaceError {
+  double l2 = 0, band = 0, far = 0, weak = 0;
+};
+
+InterfaceError pse_interface_error(double h, double k, double ratio = 1.5) {
+  using std::numbers::pi;
+  const double diffusivity = 1.0, peak = 8 * pi * pi * diffusivity;
+  auto exact = [](const Vec<2>& x) { return 1 + std::cos(2 * pi * (x[0] - 0.125)) * std::cos(2 * pi * x[1]); };
+  ParticleStore<2> ps = two_lattices<2>(h, k, 0.5, exact);
+  const double eps_min = ratio * h / k, dt = 1e-3 * eps_min * eps_min / diffusivity;
+  const ParticleStore<2> before = ps;
+  pse_exchange<2>(ps, unit_box<2>(), {true, true}, diffusivity, PseWidth::volume, ratio, dt);
+  const double band = PseKernel::support * ratio * h;
+  double num = 0, den = 0, band_max = 0, far_max = 0, wnum = 0, wden = 0;
+  for (std::size_t p = 0; p < ps.size(); ++p) {
+    const Vec<2> x = before.point(p);
+    const double lap = -8 * pi * pi * diffusivity * (exact(x) - 1);
+    const double v = std::exp(before.log_volume[p]);
+    const double e = (ps.weight[p] - before.weight[p]) / (dt * v) - lap;
+    num += e * e * v, den += peak * peak * v;
+    const double phi = exact(x) - 1;
+    wnum += e * phi * v, wden += std::abs(lap * phi) * v;
+    const double d = std::min({std::abs(x[0] - 0.5), x[0], 1 - x[0]});  // to the nearest interface
+    if (d < band) band_max = std::max(band_max, std::abs(e));
+    if (d >= 0.15) far_max = std::max(far_max, std::abs(e));
+  }
+  const InterfaceError r{std::sqrt(num / den), band_max / peak, far_max / peak, std::abs(wnum) / wden};
+  std::printf("[   info   ] h %.4g, h/%g (%zu particles): L2 %.3e, max in band %.3e, max beyond %.3e, weak %.3e\n", h,
+              k, ps.size(), r.l2, r.band, r.far, r.weak);
+  return r;
+}
+
+// Measured (k = 4; h = 1/32, 1/64, 1/128), relative to max |D lap c|:
+//   beyond 0.15 of the interfaces  1.96e-2, 4.47e-3, 6.84e-4   orders 2.13, 2.71 (one width there)
+//   weak, against phi = c - 1      1.04e-2, 2.20e-3, 2.52e-5   falls (at least second order)
+//   max in the band of 4.5 h       2.75, 5.36, 10.6            grows as 1 / h
+//   L2 over all particles          0.28, 0.39, 0.56            grows as h^-1/2
+// (k = 2: band 0.73, 1.39, 2.71; weak 1.25e-2, 2.65e-3, 1.07e-4). Where the width jumps, the
+// symmetric kernel's second moment sum_q V_q z z eta_pq / eps_pq^2 departs from 2 over a band
+// of about R eps: the operator is the divergence of a flux that is off by O(1) there, so it
+// is not consistent pointwise (an error of O(|grad c| / eps) in the band) but is in the weak
+// sense, which is what a diffusion needs (the blob below converges).
+TEST(Pse, VolumeWidthOperatorAcrossAnInterface) {
+  const InterfaceError e1 = pse_interface_error(1.0 / 32, 4), e2 = pse_interface_error(1.0 / 64, 4),
+                       e3 = pse_interface_error(1.0 / 128, 4);
+  EXPECT_GT(std::log2(e1.far / e2.far), 1.8);
+  EXPECT_GT(std::log2(e2.far / e3.far), 1.8);
+  EXPECT_LT(e2.weak, 0.3 * e1.weak);
+  EXPECT_LT(e3.weak, 0.3 * e2.weak);
+  EXPECT_LT(e1.far, 0.025);
+  // Not worse than 1 / h in the band (2.75 h / h_1 measured).
+  for (auto [e, f] : {std::pair{e1, 1.0}, {e2, 2.0}, {e3, 4.0}}) EXPECT_LT(e.band, 3.3 * f);
+}
+
+// A periodic Gaussian blob diffused on two lattices (h, h / 4 beyond x = 1/2).
+double pse_two_lattice_blob_error(double h, double k, double courant) {
+  using std::numbers::pi;
+  const double s0 = 0.1, diffusivity = 1.0, t = 0.25 * s0 * s0 / diffusivity, ratio = 1.5;
+  const Vec<2> centre{0.45, 0.5};
+  auto periodic_gaussian = [&](const Vec<2>& x, double s2) {
+    double c = 0;
+    for (int i = -1; i <= 1; ++i)
+      for (int j = -1; j <= 1; ++j) {
+        const double dx = x[0] - centre[0] - i, dy = x[1] - centre[1] - j;
+        c += s0 * s0 / s2 * std::exp(-(dx * dx + dy * dy) / (2 * s2));
+      }
+    return c;
+  };
+  ParticleStore<2> ps = two_lattices<2>(h, k, 0.5, [&](const Vec<2>& x) { return periodic_gaussian(x, s0 * s0); });
+  const double eps_min = ratio * h / k;
+  const int steps = static_cast<int>(std::ceil(diffusivity * t / (courant * eps_min * eps_min)));
+  const double dt = t / steps;
+  PseWorkspace<2> work;
+  for (int n = 0; n < steps; ++n)
+    pse_exchange<2>(ps, unit_box<2>(), {true, true}, diffusivity, PseWidth::volume, ratio, dt, work);
+  const double s2 = s0 * s0 + 2 * diffusivity * t;
+  double num = 0, den = 0;
+  for (std::size_t p = 0; p < ps.size(); ++p) {
+    const double v = std::exp(ps.log_volume[p]), e = periodic_gaussian(ps.point(p), s2);
+    num += (ps.concentration[p] - e) * (ps.concentration[p] - e) * v;
+    den += e * e * v;
+  }
+  const double err = std::sqrt(num / den);
+  std::printf(
+      "[   info   ] two-lattice blob, h %.4g, h/%g, D dt/eps_min^2 %.2f (%zu particles, %d steps): relative L2 %.3e\n",
+      h, k, courant, ps.size(), steps, err);
+  return err;
+}
+
+// The blob (s0 = 0.1 centred 0.05 off the interface, its variance grown by half, D dt /
+// eps_min^2 = 0.2) against the exact periodic Gaussian, relative L2 over the particles.
+// Measured for h = 1/20, 1/40, 1/80: 3.27e-2, 1.15e-2, 4.07e-3, order 1.5 (the last takes
+// 100 s); on one lattice of spacing h (k = 1): 1.65e-2, 1.89e-3, 3.53e-4. The first-order weak
+// error of the band is what the two-lattice set adds.
+TEST(Pse, VolumeWidthBlobOnTwoLatticesSpreadsAsTheExactGaussian) {
+  const double e1 = pse_two_lattice_blob_error(1.0 / 20, 4, 0.2), e2 = pse_two_lattice_blob_error(1.0 / 40, 4, 0.2);
+  EXPECT_LT(e1, 0.04);
+  EXPECT_LT(e2, 0.014);
+  EXPECT_LT(e2, 0.45 * e1);
+}
+
+// The in-step checks with volume widths name the particle and what to change; one workspace
+// reused over uniform and volume calls and stores of other width classes gives fresh bits.
+TEST(Pse, VolumeWidthChecksAndReusedWorkspace) {
+  const ParticleStore<2> ps = two_lattices<2>(0.04, 4, 0.5, gaussian<2>({0.5, 0.5}, 0.15));
+  const double eps_min = 1.5 * 0.01;
+  ParticleStore<2> a = ps;
+  EXPECT_THAT([&] { pse_exchange<2>(a, unit_box<2>(), {}, 1.0, PseWidth::volume, 1.5, 0.5 * eps_min * eps_min); },
+              ::testing::ThrowsMessage<ConfigError>(
+                  ::testing::AllOf(::testing::HasSubstr("pse: explicit step unstable at particle"),
+                                   ::testing::HasSubstr("width eps_p = 0.015"),
+                                   ::testing::HasSubstr("reduce dt or increase the width ratio epsilon"))));
+  EXPECT_EQ(a.weight, ps.weight);  // nothing changed
+  const ParticleStore<2> coarse = two_lattices<2>(0.1, 2, 0.5, gaussian<2>({0.5, 0.5}, 0.15));
+  ParticleStore<2> b = coarse;
+  EXPECT_THAT(
+      [&] {
+        pse_exchange<2>(b, unit_box<2>(), {false, true}, 1e-3, PseWidth::volume, 4.0, 1e-3);
+      },
+      ::testing::ThrowsMessage<ConfigError>(::testing::HasSubstr(
+          "pse: periodic extent along y (1) must be at least twice the widest kernel's support (1.2")));
+  PseWorkspace<2> work;
+  const double dt = 0.1 * eps_min * eps_min;
+  for (const ParticleStore<2>* store : {&ps, &coarse, &ps})
+    for (PseWidth w : {PseWidth::volume, PseWidth::uniform}) {
+      ParticleStore<2> fresh = *store, reused = *store;
+      const double c1 =
+          pse_exchange<2>(fresh, unit_box<2>(), {true, false}, 1.0, w, 1.5 * (w == PseWidth::uniform ? 0.02 : 1.0), dt);
+      const double c2 = pse_exchange<2>(reused, unit_box<2>(), {true, false}, 1.0, w,
+                                        1.5 * (w == PseWidth::uniform ? 0.02 : 1.0), dt, work);
+      expect_same_bits(fresh, reused);
+      EXPECT_EQ(c1, c2);
+    }
 }

@@ -15,7 +15,12 @@
 //   pse          particle strength exchange (Degond & Mas-Gallic): deterministic exchange of
 //                weight between the particles within the kernel support, positions fixed,
 //                  dGamma_p/dt = (D / eps^2) sum_q (V_p Gamma_q - V_q Gamma_p) eta_eps(x_p - x_q),
-//                one explicit Euler step of length dt, eta the PseKernel below.
+//                one explicit Euler step of length dt, eta the PseKernel below. The width is
+//                one eps for all (PseWidth::uniform), or per particle (PseWidth::volume):
+//                eps_p = ratio V_p^(1/D), for particles of very different volumes (a jet emitted
+//                on a fine lattice into an ambient fill on a coarse one), each pair taking the
+//                mean width eps_pq = (eps_p + eps_q) / 2 in eta and in the 1 / eps^2, so that
+//                the pair term stays antisymmetric and mass is conserved.
 //
 // Thread safety: the drivers run one OpenMP loop over the particles (the random walk over
 // blocks of them in vector lanes), each iteration writing only its own particles (PSE
@@ -49,11 +54,20 @@ inline constexpr std::array<Choice<DiffusionMethod>, 3> diffusion_choices = {{
     {"pse", DiffusionMethod::pse, "particle strength exchange: deterministic, conserves mass to round-off"},
 }};
 
+/// PSE's kernel width: one for all particles, or each particle's from its volume.
+enum class PseWidth { uniform, volume };
+
+inline constexpr std::array<Choice<PseWidth>, 2> pse_width_choices = {{
+    {"uniform", PseWidth::uniform, "one width eps for every particle"},
+    {"volume", PseWidth::volume, "eps_p = ratio V_p^(1/D) per particle, each pair at (eps_p + eps_q) / 2"},
+}};
+
 struct DiffusionOptions {
   DiffusionMethod method = DiffusionMethod::none;
-  double diffusivity = 0;     ///< D (length^2 / time), >= 0
-  std::uint64_t seed = 1;     ///< random walk: seed of the counter-based normals
-  double epsilon = 0;         ///< PSE: smoothing length eps (length), > 0
+  double diffusivity = 0;  ///< D (length^2 / time), >= 0
+  std::uint64_t seed = 1;  ///< random walk: seed of the counter-based normals
+  double epsilon = 0;      ///< PSE, > 0: uniform: the width eps (length); volume: the ratio eps_p / V_p^(1/D)
+  PseWidth width = PseWidth::uniform;  ///< PSE
 };
 
 /// The PSE kernel: eta_eps(x) = eps^-D eta(|x| / eps) with
@@ -97,11 +111,27 @@ struct PseKernel {
   }
 };
 
+namespace detail {
+
+/// PseWidth::volume: the particles whose width lies in [2^k, 2^(k+1)) eps_min, in store order
+/// (their store indices and positions), the largest of those widths and their cell list.
+template <int D>
+struct PseWidthClass {
+  std::array<std::vector<double>, D> position;
+  std::vector<std::size_t> index;
+  double eps_max = 0;
+  CellList<D> cells;
+};
+
+}  // namespace detail
+
 /// Scratch space of pse_exchange, kept by the caller between calls so that they reuse it.
 template <int D>
 struct PseWorkspace {
   std::vector<double> volume, sum, rate;  // V_p, the exchange sum and the stability rate of p
   CellList<D> cells;
+  std::vector<double> width;                      // PseWidth::volume: eps_p
+  std::vector<detail::PseWidthClass<D>> classes;  // PseWidth::volume: the width classes
 };
 
 namespace detail {
@@ -231,35 +261,54 @@ void random_walk(ParticleStore<D>& particles, const Box<D>& domain,
 /// concentration, c_p += Delta Gamma_p / V_p, which is c_p = Gamma_p / V_p whenever
 /// c_p V_p = Gamma_p held before the step and otherwise leaves the difference c_p V_p - Gamma_p
 /// (the pending correction of `relax`) as it was.
+/// Width. PseWidth::uniform: eps = `epsilon` for every pair. PseWidth::volume: `epsilon` is a
+/// ratio, eps_p = epsilon V_p^(1/D), and the pair (p, q) uses eps_pq = (eps_p + eps_q) / 2 in
+/// both eta and the factor 1 / eps^2:
+///   Gamma_p += dt D sum_q (V_p Gamma_q - V_q Gamma_p) eta_{eps_pq}(x_p - x_q) / eps_pq^2.
+/// A symmetric width keeps the pair term antisymmetric (with eps_p from p's side and eps_q
+/// from q's the two terms would not cancel and mass would not be conserved). The second
+/// moment of eta_eps / eps^2 is 2 whatever eps, so for a smooth c the operator is still
+/// V_p D lap c + O(eps^2) where the widths vary slowly; where they jump (the edge of a fine
+/// lattice) it is consistent only weakly: over a band of about R eps the error at a particle
+/// is O(|grad c| / eps), and the diffused field converges (tests: order 1.5). The particles are sorted into width classes
+/// (a factor 2 each) with a cell list per class, and p queries class k with the radius
+/// R (eps_p + eps_max,k) / 2 >= R eps_pq: every pair in the support is found, and a fine
+/// particle scans the cells of fine particles at its own scale, not those of the widest width.
 /// Conservation: each pair term is antisymmetric bit for bit (the same products, a - b against
-/// b - a, eta(-dx) == eta(dx)), so the total changes only by the rounding of the per-particle
-/// sums (measured < 1e-15 relative). Gathered per particle in the cell list's fixed order: the
+/// b - a, eta(-dx) == eta(dx), and eps_pq has the same bits from both sides since IEEE
+/// addition is commutative), so the total changes only by the rounding of the per-particle
+/// sums (measured < 1e-15 relative). Gathered per particle in the cell lists' fixed order: the
 /// same bits at any thread count. Near a non-periodic wall there are no partners beyond it, so
 /// no weight crosses it (a no-flux wall, first-order accurate there).
 /// Stability: the new weight is a combination of the old ones with the coefficient
-/// 1 - dt D / eps^2 sum_{q != p} V_q eta_eps(x_p - x_q) on Gamma_p and positive ones on its
+/// 1 - dt D sum_{q != p} V_q eta_pq / eps_pq^2 on Gamma_p and positive ones on its
 /// neighbours; the step requires that coefficient to be >= 0 for every particle (positivity,
 /// and von Neumann stability on a lattice) and throws ConfigError otherwise. On a quasi-uniform
-/// set the sum is below int eta = 4, so D dt / eps^2 <= 1/4 always passes.
-/// Periodic axes must be at least twice the support R eps long. Returns the total change of
-/// the weights (round-off), as a compensated sum.
+/// set the sum is below int eta / eps^2 = 4 / eps^2, so D dt / eps^2 <= 1/4 always passes (with
+/// volume widths: for the smallest eps_p, as long as the neighbours are no sparser).
+/// Periodic axes must be at least twice the support R eps long (R eps_max with volume widths,
+/// checked when D dt > 0). Returns the total change of the weights (round-off), as a
+/// compensated sum.
 /// Scratch space is taken from `work`: once the particle count (and the number of cells over
-/// their bounding box) stops growing, a call allocates nothing.
+/// their bounding box, and with volume widths the size of each class) stops growing, a call
+/// allocates nothing.
 template <int D>
 double pse_exchange(ParticleStore<D>& particles, const Box<D>& domain,
-                    const std::type_identity_t<std::array<bool, D>>& periodic, double diffusivity, double epsilon,
-                    double dt, PseWorkspace<D>& work) {
+                    const std::type_identity_t<std::array<bool, D>>& periodic, double diffusivity, PseWidth width,
+                    double epsilon, double dt, PseWorkspace<D>& work) {
   PARTRANS_REQUIRE(diffusivity >= 0 && std::isfinite(diffusivity), ConfigError,
                    fmt::format("pse: diffusivity must be finite and >= 0, got {}", diffusivity));
   PARTRANS_REQUIRE(epsilon > 0 && std::isfinite(epsilon), ConfigError,
                    fmt::format("pse: epsilon must be positive and finite, got {}", epsilon));
   PARTRANS_REQUIRE(dt >= 0 && std::isfinite(dt), ConfigError,
                    fmt::format("pse: time step must be finite and >= 0, got {}", dt));
+  const bool uniform = width == PseWidth::uniform;
   const double radius = PseKernel::support * epsilon;
-  for (int a = 0; a < D; ++a)
-    PARTRANS_REQUIRE(!periodic[a] || domain.extent(a) >= 2 * radius, ConfigError,
-                     fmt::format("pse: periodic extent along {} ({}) must be at least twice the kernel support ({})",
-                                 axis_name(a), domain.extent(a), radius));
+  if (uniform)
+    for (int a = 0; a < D; ++a)
+      PARTRANS_REQUIRE(!periodic[a] || domain.extent(a) >= 2 * radius, ConfigError,
+                       fmt::format("pse: periodic extent along {} ({}) must be at least twice the kernel support ({})",
+                                   axis_name(a), domain.extent(a), radius));
   if (diffusivity == 0 || dt == 0 || particles.empty()) return 0;
   const std::size_t np = particles.size();
   auto& volume = work.volume;
@@ -267,48 +316,148 @@ double pse_exchange(ParticleStore<D>& particles, const Box<D>& domain,
   auto& rate = work.rate;
   volume.resize(np), sum.resize(np), rate.resize(np);  // every entry is written before it is read
   for (std::size_t p = 0; p < np; ++p) volume[p] = std::exp(particles.log_volume[p]);
-  work.cells.rebuild(particles.positions(), 0.5 * radius);
-  const CellList<D>& cells = work.cells;
   const auto n = static_cast<std::ptrdiff_t>(np);
   const detail::PeriodicImages<D> images(periodic);
+  double coef = 0;  // the step's factor on sum[p]
+  if (uniform) {
+    work.cells.rebuild(particles.positions(), 0.5 * radius);
+    const CellList<D>& cells = work.cells;
 #pragma omp parallel for schedule(dynamic, 256)
-  for (std::ptrdiff_t i = 0; i < n; ++i) {
-    const auto p = static_cast<std::size_t>(i);
-    const Vec<D> xp = particles.point(p);
-    const double vp = volume[p], gp = particles.weight[p];
-    double s = 0, r = 0;
-    images.for_each([&](const std::array<int, D>& shift) {
-      Vec<D> xs = xp;
-      for (int a = 0; a < D; ++a) xs[a] += shift[a] * domain.extent(a);
-      cells.for_each_near(xs, radius, [&](std::size_t q) {
-        if (q == p) return;
-        Vec<D> dx;
-        for (int a = 0; a < D; ++a) {
-          dx[a] = xp[a] - particles.position[a][q];
-          if (periodic[a]) {
-            const double L = domain.extent(a);
-            const double k = std::nearbyint(dx[a] / L);
-            if (-k != shift[a]) return;  // this image is taken in another query
-            dx[a] -= L * k;
+    for (std::ptrdiff_t i = 0; i < n; ++i) {
+      const auto p = static_cast<std::size_t>(i);
+      const Vec<D> xp = particles.point(p);
+      const double vp = volume[p], gp = particles.weight[p];
+      double s = 0, r = 0;
+      images.for_each([&](const std::array<int, D>& shift) {
+        Vec<D> xs = xp;
+        for (int a = 0; a < D; ++a) xs[a] += shift[a] * domain.extent(a);
+        cells.for_each_near(xs, radius, [&](std::size_t q) {
+          if (q == p) return;
+          Vec<D> dx;
+          for (int a = 0; a < D; ++a) {
+            dx[a] = xp[a] - particles.position[a][q];
+            if (periodic[a]) {
+              const double L = domain.extent(a);
+              const double k = std::nearbyint(dx[a] / L);
+              if (-k != shift[a]) return;  // this image is taken in another query
+              dx[a] -= L * k;
+            }
           }
-        }
-        const double eta = PseKernel::value<D>(dx, epsilon);
-        if (eta == 0) return;
-        s += (vp * particles.weight[q] - volume[q] * gp) * eta;
-        r += volume[q] * eta;
+          const double eta = PseKernel::value<D>(dx, epsilon);
+          if (eta == 0) return;
+          s += (vp * particles.weight[q] - volume[q] * gp) * eta;
+          r += volume[q] * eta;
+        });
       });
-    });
-    sum[p] = s;
-    rate[p] = r;
+      sum[p] = s;
+      rate[p] = r;
+    }
+    coef = dt * diffusivity / (epsilon * epsilon);
+  } else {
+    // eps_p = epsilon V_p^(1/D), from ln V_p (one exp, no pow of the rounded V_p).
+    auto& eps = work.width;
+    eps.resize(np);
+    double eps_min = INFINITY, eps_max = 0;
+    for (std::size_t p = 0; p < np; ++p) {
+      eps[p] = epsilon * std::exp(particles.log_volume[p] / D);
+      eps_min = std::min(eps_min, eps[p]);
+      eps_max = std::max(eps_max, eps[p]);
+    }
+    PARTRANS_REQUIRE(eps_min > 0 && std::isfinite(eps_max), ConfigError,
+                     fmt::format("pse: per-particle widths must be positive and finite, got {} to {}", eps_min,
+                                 eps_max));
+    for (int a = 0; a < D; ++a)
+      PARTRANS_REQUIRE(!periodic[a] || domain.extent(a) >= 2 * PseKernel::support * eps_max, ConfigError,
+                       fmt::format("pse: periodic extent along {} ({}) must be at least twice the widest kernel's "
+                                   "support ({})",
+                                   axis_name(a), domain.extent(a), PseKernel::support * eps_max));
+    // Width classes: class k holds eps_p / eps_min in [2^k, 2^(k+1)), the last all beyond.
+    constexpr int max_classes = 16;
+    auto class_of = [&](std::size_t p) { return std::min(std::ilogb(eps[p] / eps_min), max_classes - 1); };
+    int count = 1;
+    for (std::size_t p = 0; p < np; ++p) count = std::max(count, class_of(p) + 1);
+    auto& classes = work.classes;
+    if (classes.size() < std::size_t(count)) classes.resize(std::size_t(count));
+    for (int k = 0; k < count; ++k) {
+      classes[std::size_t(k)].index.clear();
+      for (int a = 0; a < D; ++a) classes[std::size_t(k)].position[a].clear();
+      classes[std::size_t(k)].eps_max = 0;
+    }
+    for (std::size_t p = 0; p < np; ++p) {  // in store order: the cell lists' order is the data's
+      auto& c = classes[std::size_t(class_of(p))];
+      c.index.push_back(p);
+      for (int a = 0; a < D; ++a) c.position[a].push_back(particles.position[a][p]);
+      c.eps_max = std::max(c.eps_max, eps[p]);
+    }
+    for (int k = 0; k < count; ++k) {
+      auto& c = classes[std::size_t(k)];
+      if (c.index.empty()) continue;  // never queried
+      ConstPoints<D> points;
+      for (int a = 0; a < D; ++a) points.axis[a] = c.position[a].data();
+      points.size = c.index.size();
+      c.cells.rebuild(points, 0.5 * PseKernel::support * c.eps_max);
+    }
+#pragma omp parallel for schedule(dynamic, 256)
+    for (std::ptrdiff_t i = 0; i < n; ++i) {
+      const auto p = static_cast<std::size_t>(i);
+      const Vec<D> xp = particles.point(p);
+      const double vp = volume[p], gp = particles.weight[p], ep = eps[p];
+      double s = 0, r = 0;
+      images.for_each([&](const std::array<int, D>& shift) {
+        Vec<D> xs = xp;
+        for (int a = 0; a < D; ++a) xs[a] += shift[a] * domain.extent(a);
+        for (int k = 0; k < count; ++k) {
+          const auto& c = classes[std::size_t(k)];
+          if (c.index.empty()) continue;
+          // R eps_pq <= R (eps_p + eps_max,k) / 2 for every q of the class.
+          c.cells.for_each_near(xs, PseKernel::support * (0.5 * (ep + c.eps_max)), [&](std::size_t j) {
+            const std::size_t q = c.index[j];
+            if (q == p) return;
+            Vec<D> dx;
+            for (int a = 0; a < D; ++a) {
+              dx[a] = xp[a] - particles.position[a][q];
+              if (periodic[a]) {
+                const double L = domain.extent(a);
+                const double m = std::nearbyint(dx[a] / L);
+                if (-m != shift[a]) return;  // this image is taken in another query
+                dx[a] -= L * m;
+              }
+            }
+            const double epq = 0.5 * (ep + eps[q]);  // the same bits from q's side
+            const double e2 = epq * epq;
+            // Most candidates lie beyond the support: rejected without a division (a test on
+            // |dx|^2 and eps_pq alone, so the same from both sides).
+            double r2 = 0;
+            for (int a = 0; a < D; ++a) r2 += dx[a] * dx[a];
+            if (!(r2 < PseKernel::support * PseKernel::support * e2)) return;
+            const double eta = PseKernel::value<D>(dx, epq);
+            if (eta == 0) return;
+            const double w = eta / e2;
+            s += (vp * particles.weight[q] - volume[q] * gp) * w;
+            r += volume[q] * w;
+          });
+        }
+      });
+      sum[p] = s;
+      rate[p] = r;
+    }
+    coef = dt * diffusivity;
   }
-  const double coef = dt * diffusivity / (epsilon * epsilon);
   std::size_t worst = 0;
   for (std::size_t p = 1; p < np; ++p)
     if (rate[p] > rate[worst]) worst = p;
-  PARTRANS_REQUIRE(coef * rate[worst] <= 1, ConfigError,
-                   fmt::format("pse: explicit step unstable at particle {} (id {}): D dt / eps^2 sum_q V_q eta = {} > 1; "
-                               "reduce dt or increase eps",
-                               worst, particles.id[worst], coef * rate[worst]));
+  if (uniform)
+    PARTRANS_REQUIRE(
+        coef * rate[worst] <= 1, ConfigError,
+        fmt::format("pse: explicit step unstable at particle {} (id {}): D dt / eps^2 sum_q V_q eta = {} > 1; "
+                    "reduce dt or increase eps",
+                    worst, particles.id[worst], coef * rate[worst]));
+  else
+    PARTRANS_REQUIRE(coef * rate[worst] <= 1, ConfigError,
+                     fmt::format("pse: explicit step unstable at particle {} (id {}, width eps_p = {:.4g}): "
+                                 "D dt sum_q V_q eta_pq / eps_pq^2 = {} > 1; reduce dt or increase the width ratio "
+                                 "epsilon",
+                                 worst, particles.id[worst], work.width[worst], coef * rate[worst]));
   CompensatedSum change;
   for (std::size_t p = 0; p < np; ++p) {
     const double delta = coef * sum[p];
@@ -319,13 +468,30 @@ double pse_exchange(ParticleStore<D>& particles, const Box<D>& domain,
   return change.value();
 }
 
+/// pse_exchange with one width `epsilon` for all particles.
+template <int D>
+double pse_exchange(ParticleStore<D>& particles, const Box<D>& domain,
+                    const std::type_identity_t<std::array<bool, D>>& periodic, double diffusivity, double epsilon,
+                    double dt, PseWorkspace<D>& work) {
+  return pse_exchange<D>(particles, domain, periodic, diffusivity, PseWidth::uniform, epsilon, dt, work);
+}
+
 /// pse_exchange with scratch space of its own, allocated for this call.
+template <int D>
+double pse_exchange(ParticleStore<D>& particles, const Box<D>& domain,
+                    const std::type_identity_t<std::array<bool, D>>& periodic, double diffusivity, PseWidth width,
+                    double epsilon, double dt) {
+  PseWorkspace<D> work;
+  return pse_exchange<D>(particles, domain, periodic, diffusivity, width, epsilon, dt, work);
+}
+
+/// pse_exchange with one width and scratch space of its own.
 template <int D>
 double pse_exchange(ParticleStore<D>& particles, const Box<D>& domain,
                     const std::type_identity_t<std::array<bool, D>>& periodic, double diffusivity, double epsilon,
                     double dt) {
   PseWorkspace<D> work;
-  return pse_exchange<D>(particles, domain, periodic, diffusivity, epsilon, dt, work);
+  return pse_exchange<D>(particles, domain, periodic, diffusivity, PseWidth::uniform, epsilon, dt, work);
 }
 
 /// One diffusion step of length dt with `options` (nothing for DiffusionMethod::none). `step`
@@ -342,7 +508,8 @@ double diffuse(ParticleStore<D>& particles, const Box<D>& domain,
       random_walk<D>(particles, domain, periodic, options.diffusivity, dt, options.seed, step);
       return 0;
     case DiffusionMethod::pse:
-      return pse_exchange<D>(particles, domain, periodic, options.diffusivity, options.epsilon, dt, work);
+      return pse_exchange<D>(particles, domain, periodic, options.diffusivity, options.width, options.epsilon, dt,
+                             work);
   }
   throw ConfigError("diffuse: unknown diffusion method");
 }

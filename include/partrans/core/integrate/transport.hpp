@@ -37,11 +37,14 @@ struct TransportOptions {
   double remesh_spacing = 0;
   /// Diffusion (diffusion.hpp) with the uniform diffusivity `diffusivity` (>= 0), applied each
   /// step after advection and boundaries. The random walk draws its normals from
-  /// (diffusion_seed, particle id, step number counted from 1); PSE needs pse_epsilon > 0.
+  /// (diffusion_seed, particle id, step number counted from 1); PSE needs pse_epsilon > 0:
+  /// the kernel width with PseWidth::uniform, the ratio eps_p / V_p^(1/D) with
+  /// PseWidth::volume (whose periodic-extent check is then made in each step, on the widest).
   DiffusionMethod diffusion = DiffusionMethod::none;
   double diffusivity = 0;
   std::uint64_t diffusion_seed = 1;
   double pse_epsilon = 0;
+  PseWidth pse_width = PseWidth::uniform;
   /// Reorder the particles by cell (particle_sort.hpp) before the advection of steps
   /// 1, 1 + sort_every, 1 + 2 sort_every, ...; 0: never. Only the order in the store changes
   /// (ids travel with the particles): sums over particles change by round-off.
@@ -82,7 +85,7 @@ public:
     if (options.diffusion == DiffusionMethod::pse) {
       PARTRANS_REQUIRE(options.pse_epsilon > 0 && std::isfinite(options.pse_epsilon), ConfigError,
                        "transport: PSE diffusion needs a positive pse_epsilon");
-      for (int a = 0; a < D; ++a)
+      for (int a = 0; a < D && options.pse_width == PseWidth::uniform; ++a)
         PARTRANS_REQUIRE(!field.periodic()[a] || field.domain().extent(a) >= 2 * PseKernel::support * options.pse_epsilon,
                          ConfigError, "transport: a periodic axis is shorter than twice the PSE kernel support");
     }
@@ -119,7 +122,8 @@ public:
     report.removed = apply_boundaries(particles_, field_.domain(), field_.periodic(), ledger_, keep_);
     if (options_.diffusion != DiffusionMethod::none)
       diffuse(particles_, field_.domain(), field_.periodic(),
-              DiffusionOptions{options_.diffusion, options_.diffusivity, options_.diffusion_seed, options_.pse_epsilon},
+              DiffusionOptions{options_.diffusion, options_.diffusivity, options_.diffusion_seed, options_.pse_epsilon,
+                               options_.pse_width},
               dt, steps_, pse_work_);
     if (uses_relax(options_.method)) ledger_.relax.add(relax_weights(particles_, options_.relax_factor));
     if (lattice_ && steps_ % options_.remesh_every == 0) {

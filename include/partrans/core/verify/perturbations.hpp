@@ -6,7 +6,9 @@
 //   - add_noise: Gaussian noise of a given size relative to each snapshot's RMS speed,
 //     seeded, optionally smoothed by a moving average over a window of nodes, as PIV
 //     interrogation windows do.
-// Sampling on a coarse grid, the third kind, is sample_on_grid (grid_field.hpp).
+// Sampling on a coarse grid, the third kind, is sample_on_grid (grid_field.hpp). The centred
+// interrogation window, the vector spacing and the lost vectors of a synthetic PIV
+// measurement are in synthetic_measurement.hpp.
 #include <cmath>
 #include <functional>
 #include <numbers>
