@@ -22,9 +22,10 @@ build: configure
 test: build
 	@cd $(BUILD_DIR) && ctest --output-on-failure -j $(JOBS)
 
-# The jet in crossflow against OpenFOAM, coarse, four methods (docs/jet-in-crossflow.md).
+# The jet in crossflow against OpenFOAM, coarse: the recommended settings (projection) and three other methods
+# (docs/jet-in-crossflow.md).
 demo: build
-	@bash examples/04_jet_in_crossflow/run.sh --methods "plain rsf rsf+relax remesh"
+	@bash examples/04_jet_in_crossflow/run.sh --methods "projection plain rsf relax"
 
 # Benchmarks and their peers (SciPy, PySPH): build/bench/results.json and the tables of
 # docs/performance.md (bench/run_bench.py; about 10 minutes on 2 cores, best on an idle machine).

@@ -22,6 +22,7 @@ results.json.
 """
 import argparse
 import csv
+import filecmp
 import datetime
 import json
 import os
@@ -458,8 +459,8 @@ def memory_figures(exe, quick, m):
 
 JET_DIR = ROOT / "examples" / "04_jet_in_crossflow"
 JET_CASE = JET_DIR / "jet.toml"
-JET_REFERENCE = JET_DIR / "data" / "jet_openfoam.vti"   # OpenFOAM, 8 cells across the exit
-JET_MAKE_CASES = ("examples/04_jet_in_crossflow/openfoam/run_openfoam.sh (the reference mesh) and "
+JET_REFERENCE = JET_DIR / "data" / "jet_openfoam.vti"   # OpenFOAM, the finest mesh of run_reference.sh
+JET_MAKE_CASES = ("examples/04_jet_in_crossflow/openfoam/run_reference.sh (the reference meshes, reference_cN) and "
                   "examples/04_jet_in_crossflow/openfoam/run_meshes.sh (the coarser meshes, openfoam_cN)")
 JET_ERRORS = ("cross_planes_mean", "symmetry_plane")
 
@@ -472,15 +473,17 @@ def cells_across_exit(block_mesh_dict):
 
 def openfoam_jet_cases(build):
     """The OpenFOAM tracer cases (D = 0.01) of the jet in crossflow in their default build folders:
-    the reference mesh (openfoam/, sampled as data/jet_openfoam.vti) and the coarser meshes of
-    openfoam/run_meshes.sh (openfoam_cN/, sampled as openfoam_cN/jet_openfoam.vti)."""
+    the meshes of openfoam/run_reference.sh (reference_cN/) and of openfoam/run_meshes.sh
+    (openfoam_cN/), each sampled as jet_openfoam.vti there. The reference mesh is the one whose
+    sampled file is the shipped data/jet_openfoam.vti, byte for byte; of two cases of one mesh the
+    run_reference.sh one is kept."""
     base = build / "examples" / "04_jet_in_crossflow"
-    found = []
-    for work in [base / "openfoam", *sorted(base.glob("openfoam_c*"))]:
-        if not re.fullmatch(r"openfoam(_c\d+)?", work.name):
+    by_mesh = {}
+    for work in sorted(base.glob("reference_c*")) + sorted(base.glob("openfoam_c*")):
+        if not re.fullmatch(r"(reference|openfoam)_c\d+", work.name):
             continue
         case = work / "tracer_D0.01"
-        sampled = JET_REFERENCE if work.name == "openfoam" else work / "jet_openfoam.vti"
+        sampled = work / "jet_openfoam.vti"
         if not (case / "0" / "phi").exists() or not sampled.exists():
             continue
         info_path = work / "run_openfoam.json"
@@ -492,9 +495,11 @@ def openfoam_jet_cases(build):
                         simpleFoam_converged="SIMPLE solution converged" in log.read_text())
         block_mesh = work / "flow" / "system" / "blockMeshDict"
         cells_per_d = info.get("cells_per_d") or (cells_across_exit(block_mesh) if block_mesh.exists() else None)
-        found.append(dict(work=work, case=case, sampled=sampled, cells_per_d=cells_per_d, info=info,
-                          reference=work.name == "openfoam"))
-    return sorted(found, key=lambda c: c["cells_per_d"] or 0)
+        if cells_per_d in by_mesh:
+            continue
+        by_mesh[cells_per_d] = dict(work=work, case=case, sampled=sampled, cells_per_d=cells_per_d, info=info,
+                                    reference=filecmp.cmp(sampled, JET_REFERENCE, shallow=False))
+    return sorted(by_mesh.values(), key=lambda c: c["cells_per_d"] or 0)
 
 
 def jet_plane_errors(runs, fields, tmp):
@@ -523,7 +528,7 @@ def whole_run_figures(bindir, build, quick, m, tmp):
     ratio of its wall time to the OpenFOAM time at matched error: the coarsest mesh whose error is
     at most partrans', for the mean cross-plane error and for the symmetry plane."""
     figures = []
-    settings = ["--set", "reconstruction.method=plain"]
+    settings = []   # the case as shipped: the recommended settings (docs/jet-in-crossflow.md)
     if quick:
         settings += ["--set", "time.end=4", "--set", "average.start=2"]
     runs = []
@@ -538,7 +543,7 @@ def whole_run_figures(bindir, build, quick, m, tmp):
         steady = re.search(r"steady at t = ([0-9.eE+-]+)", done.stdout)
         head = re.search(r"(\d+) steps of ([0-9.eE+-]+), (\d+) particles at the end", done.stdout)
         figures.append(figure("whole_run.jet_seconds", wall, "s", m, case="examples/04_jet_in_crossflow/jet.toml",
-                              method="plain", threads=threads, steady_time=float(steady.group(1)) if steady else None,
+                              method="jet.toml as shipped (projected field, plain, ε = 0.75 h)", threads=threads, steady_time=float(steady.group(1)) if steady else None,
                               steps=int(head.group(1)), dt=float(head.group(2)), particles=int(head.group(3))))
         runs.append((f"partrans {threads}", out))
 
@@ -608,9 +613,10 @@ def whole_run_figures(bindir, build, quick, m, tmp):
                 partrans_seconds=f["value"], openfoam_seconds=g["value"], openfoam_cells=gp["cells"],
                 openfoam_cells_per_d=gp["cells_per_d"], openfoam_error=gp[measure],
                 openfoam_reference_mesh=gp["reference_mesh"],
-                # bracketed: a coarser mesh was run and its error is above partrans' (else a coarser
-                # mesh than those run might match too, and the ratio is a lower bound)
-                bracketed=bool(coarser),
+                # bracketed: a coarser mesh was run and its error is above partrans', and the mesh
+                # matched is not the reference itself (whose error is 0 by definition). Else a
+                # mesh between those run might match at less cost, and the ratio is a lower bound.
+                bracketed=bool(coarser) and not gp["reference_mesh"],
                 next_coarser_cells_per_d=coarser[-1]["parameters"]["cells_per_d"] if coarser else None,
                 next_coarser_error=coarser[-1]["parameters"][measure] if coarser else None))
     return figures
@@ -796,7 +802,7 @@ def whole_run_table(find):
         for r in (r for r in ratios if r["parameters"]["threads"] == p["threads"]):
             rp = r["parameters"]
             bound = "" if rp["bracketed"] else "≥ "
-            matched.append(f"{bound}{r['value']:.0f}× ({measure_name(rp['error_measure'])}: OpenFOAM {mesh(rp)})")
+            matched.append(f"{bound}{r['value']:.2g}× ({measure_name(rp['error_measure'])}: OpenFOAM {mesh(rp)})")
         rows.append([f"partrans, {p['method']} ({p['steps']} steps of {p['dt']:g}, {steady})", p["threads"],
                      f"{p['particles']:,} particles".replace(",", " "), err(p, "cross_planes_mean"),
                      err(p, "symmetry_plane"), f"{f['value']:.1f} s", "; ".join(matched) or "–"])
@@ -821,11 +827,16 @@ def whole_run_table(find):
         return "_Not measured._"
     text = table(["run", "threads", "particles or cells", "error, mean of x/D = 2…10", "error, y = 0", "wall time",
                   "partrans time over OpenFOAM's at matched error"], rows)
-    text += ("\n\nErrors: relative L2 `‖c − c_ref‖ / ‖c_ref‖` against OpenFOAM's tracer on the 8-cell mesh "
-             "(`data/jet_openfoam.vti`, `c_D0.01`) at partrans' output nodes (spacing 1/3), mean over the cross "
-             "planes x/D = 2, 4, 6, 8, 10 and in the symmetry plane. Matched error: the coarsest OpenFOAM mesh whose "
-             "error is at most partrans' (≥: no coarser mesh was run, so the ratio is a lower bound). OpenFOAM's "
-             "time is scalarTransportFoam alone, on the frozen flux of the mesh's own simpleFoam flow")
+    reference = [f["parameters"]["cells_per_d"] for f in find("whole_run.openfoam_scalar_transport_seconds")
+                 if f["parameters"].get("reference_mesh")]
+    mesh_text = f"the {reference[0]}-cell mesh" if reference else "the reference mesh"
+    text += ("\n\nErrors: relative L2 `‖c − c_ref‖ / ‖c_ref‖` against OpenFOAM's tracer on " + mesh_text +
+             " (`data/jet_openfoam.vti`, `c_D0.01`; its own estimated error in docs/jet-in-crossflow.md) at partrans' "
+             "output nodes (spacing 1/3), mean over the cross planes x/D = 2, 4, 6, 8, 10 and in the symmetry plane. "
+             "Matched error: the coarsest OpenFOAM mesh whose error is at most partrans' (≥: no coarser mesh was run, "
+             "or the mesh matched is the reference itself, so a mesh between those run might match at less cost and "
+             "the ratio is a lower bound). OpenFOAM's time is scalarTransportFoam alone, on the frozen flux of the "
+             "mesh's own simpleFoam flow")
     text += (f" (simpleFoam, timed by run_openfoam.sh: {'; '.join(simple)})." if simple else ".")
     return text
 
@@ -964,7 +975,7 @@ def summary_table(find, one):
     for f in sorted(find("whole_run.partrans_over_openfoam_at_matched_error", error_measure="cross_planes_mean"),
                     key=lambda f: f["parameters"]["threads"]):
         p = f["parameters"]
-        bound = "" if p["bracketed"] else "≤ "
+        bound = "" if p["bracketed"] else "≥ "
         run = find("whole_run.jet_seconds", threads=p["threads"])
         particles = f"{run[0]['parameters']['particles']:,} particles".replace(",", " ") if run else "partrans"
         cells = f"{p['openfoam_cells']:,}".replace(",", " ")
@@ -972,7 +983,8 @@ def summary_table(find, one):
                      "whose cross-plane error matches",
                      f"{particles}; OpenFOAM {p['openfoam_cells_per_d']} cells across the exit ({cells} cells)",
                      p["threads"], seconds(p["partrans_seconds"]), seconds(p["openfoam_seconds"]) + " (1 thread)",
-                     f"{bound}{1 / f['value']:.2f}× (OpenFOAM {f['value']:.1f}× faster)"])
+                     f"{bound}{1 / f['value']:.2f}× " + (f"(OpenFOAM {f['value']:.1f}× faster)" if f["value"] > 1
+                                                         else f"(partrans {1 / f['value']:.1f}× faster)")])
     if not rows:
         return "_Not measured._"
     return table(["comparison", "problem", "threads", "partrans", "the other", "speed over the other"], rows)

@@ -4,10 +4,14 @@
     /usr/bin/python3 compare.py --openfoam data/jet_openfoam.vti --tracer c_D0.01 \
         --out DIR LABEL=RUN_DIR [LABEL=RUN_DIR ...] [--reference LABEL=RUN_DIR] \
         [--field LABEL=FILE.vti[:ARRAY] ...] [--grid RUN_DIR|FILE.vti | --grid-spacing H] [--no-figures]
+    /usr/bin/python3 compare.py --against CLEAN_RUN_DIR --out DIR LABEL=RUN_DIR [...]
 
 Each RUN_DIR is a partrans output folder: its last field_*.vti (array mean_concentration,
 else concentration), or with --reference its reference.vti (the backward-characteristics
 answer). OpenFOAM's tracer is interpolated (trilinearly) onto each run's output grid.
+--against RUN_DIR takes another partrans run instead of OpenFOAM as the field compared with
+(its last field_*.vti, mean_concentration else concentration): a run in a degraded field
+against the same method's run in the clean one (synthetic_piv.sh).
 
 --field compares another solver's field the same way, e.g. OpenFOAM on a coarser mesh as
 sampled by openfoam/sample_openfoam.py (ARRAY defaults to --tracer). A field is evaluated,
@@ -20,7 +24,9 @@ nodes, and the errors are those of a partrans run on the same points.
 
 For the symmetry plane y = 0 and the cross planes x/D = 2, 4, 6, 8, 10 it writes:
   planes.csv      the relative L2 error ||c - c_OF|| / ||c_OF|| in each plane, per run, and
-                  cross_planes_mean, the mean of the five cross-plane errors
+                  cross_planes_mean, the mean of the five cross-plane errors, and
+                  trajectory_max_dz, the largest height difference of the trajectories
+                  (below) over x in [1, 10], at the run's nodes (OpenFOAM's interpolated)
   trajectory.csv  along x in the symmetry plane: height and value of the concentration
                   maximum (the jet trajectory and its decay), per run and for OpenFOAM
   symmetry_plane.png, cross_planes.png, trajectory.png (not with --no-figures)
@@ -42,6 +48,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "scripts"))
 from partrans_fields import read_image_3d  # noqa: E402  (the project's reader of partrans outputs)
 
 PLANES_X = [2.0, 4.0, 6.0, 8.0, 10.0]
+TRAJECTORY_END = 10.0   # trajectory_max_dz: over x in [1, TRAJECTORY_END]
 
 
 class Image:
@@ -162,7 +169,9 @@ def main():
                     help="evaluate the --field entries on nodes of spacing H over the box of --openfoam "
                          "(1/3: partrans' coarse output grid of jet.toml)")
     ap.add_argument("--no-figures", action="store_true", help="only planes.csv, trajectory.csv and the table")
-    ap.add_argument("--openfoam", type=Path, required=True)
+    ap.add_argument("--openfoam", type=Path, help="the OpenFOAM .vti compared with (or --against)")
+    ap.add_argument("--against", type=Path, metavar="RUN_DIR",
+                    help="compare with this partrans run's last field instead of --openfoam")
     ap.add_argument("--tracer", default="c_D0.01", help="OpenFOAM tracer array")
     ap.add_argument("--out", type=Path, required=True)
     ap.add_argument("--title", default="")
@@ -170,10 +179,18 @@ def main():
                     help="name of the field compared with (e.g. 'backward characteristics' for a reference.vti)")
     a = ap.parse_args()
 
-    of = Image(a.openfoam, a.tracer)
-    c_of_full = of.array(a.tracer)
-    if c_of_full is None:
-        raise SystemExit(f"{a.openfoam}: no array {a.tracer}")
+    if (a.openfoam is None) == (a.against is None):
+        raise SystemExit("compare.py: give --openfoam FILE.vti or --against RUN_DIR (one of them)")
+    if a.against is not None:
+        of, c_of_full, a.tracer = run_field(a.against, False)
+        a.openfoam = of.path
+        if a.peer_label == "OpenFOAM":
+            a.peer_label = f"run {a.against.name}"
+    else:
+        of = Image(a.openfoam, a.tracer)
+        c_of_full = of.array(a.tracer)
+        if c_of_full is None:
+            raise SystemExit(f"{a.openfoam}: no array {a.tracer}")
     of_interp = RegularGridInterpolator(of.axes, c_of_full)
 
     items = [(s, False) for s in a.runs] + [(s, True) for s in a.reference]
@@ -210,11 +227,36 @@ def main():
         print(f"{label}: {path} ({name}) at the nodes of {where}")
 
     a.out.mkdir(parents=True, exist_ok=True)
+    # Trajectory and decay in the symmetry plane, for x >= 1 (beyond the exit).
+    traj = {}
+    for r in runs:
+        x, y, z = r["image"].axes
+        j0 = plane_index(y, 0.0)
+        sel = x >= 1.0 - 1e-9
+        zc, cm = trajectory(z, r["c"][sel, j0, :])
+        traj[r["label"]] = (x[sel], zc, cm)
+    x, y, z = of.axes
+    j0 = plane_index(y, 0.0)
+    sel = x >= 1.0 - 1e-9
+    zc, cm = trajectory(z, c_of_full[sel, j0, :])
+    traj[a.peer_label] = (x[sel], zc, cm)
+    with open(a.out / "trajectory.csv", "w", newline="") as f:
+        w = csv.writer(f)
+        w.writerow(["run", "x", "z_max", "c_max"])
+        for label, (xs, zs, cs) in traj.items():
+            for xi, zi, ci in zip(xs, zs, cs):
+                w.writerow([label, f"{xi:.6g}", f"{zi:.6g}", f"{ci:.6g}"])
+
     rows = []
+    px, pz, _ = traj[a.peer_label]
     for r in runs:
         x = r["image"].axes[0]
         row = {"run": r["label"], "array": r["array"], "grid_spacing": f"{x[1] - x[0]:.6g}"}
         row.update(plane_errors(r["image"].axes, r["c"], r["c_of"]))
+        # The largest height difference of the trajectories over x in [1, 10], at the run's nodes.
+        rx, rz, _ = traj[r["label"]]
+        span = rx <= TRAJECTORY_END + 1e-9
+        row["trajectory_max_dz"] = float(np.max(np.abs(rz[span] - np.interp(rx[span], px, pz))))
         rows.append(row)
     keys = list(rows[0].keys())
     with open(a.out / "planes.csv", "w", newline="") as f:
@@ -223,39 +265,18 @@ def main():
         for row in rows:
             w.writerow({k: (f"{v:.6g}" if isinstance(v, float) else v) for k, v in row.items()})
 
-    # Trajectory and decay in the symmetry plane, for x >= 1 (beyond the exit).
-    with open(a.out / "trajectory.csv", "w", newline="") as f:
-        w = csv.writer(f)
-        w.writerow(["run", "x", "z_max", "c_max"])
-        traj = {}
-        for r in runs:
-            x, y, z = r["image"].axes
-            j0 = plane_index(y, 0.0)
-            sel = x >= 1.0 - 1e-9
-            zc, cm = trajectory(z, r["c"][sel, j0, :])
-            traj[r["label"]] = (x[sel], zc, cm)
-            for xi, zi, ci in zip(x[sel], zc, cm):
-                w.writerow([r["label"], f"{xi:.6g}", f"{zi:.6g}", f"{ci:.6g}"])
-        x, y, z = of.axes
-        j0 = plane_index(y, 0.0)
-        sel = x >= 1.0 - 1e-9
-        zc, cm = trajectory(z, c_of_full[sel, j0, :])
-        traj[a.peer_label] = (x[sel], zc, cm)
-        for xi, zi, ci in zip(x[sel], zc, cm):
-            w.writerow([a.peer_label, f"{xi:.6g}", f"{zi:.6g}", f"{ci:.6g}"])
-
     if not a.no_figures:
         figures(a, of, c_of_full, runs, traj)
     print_table(a, rows)
 
 
 def print_table(a, rows):
-    head = f"{'run':<22}{'y=0':>8}" + "".join(f"{f'x={xp:g}':>8}" for xp in PLANES_X) + f"{'mean x':>8}"
+    head = f"{'run':<22}{'y=0':>8}" + "".join(f"{f'x={xp:g}':>8}" for xp in PLANES_X) + f"{'mean x':>8}{'traj dz':>9}"
     print(f"relative L2 error against {a.peer_label} ({a.tracer}) in each plane:")
     print(head)
     for row in rows:
         print(f"{row['run']:<22}{row['symmetry_plane']:>8.3f}" + "".join(f"{row[f'x={xp:g}']:>8.3f}" for xp in PLANES_X)
-              + f"{row['cross_planes_mean']:>8.3f}")
+              + f"{row['cross_planes_mean']:>8.3f}{row['trajectory_max_dz']:>9.3f}")
     print(f"{'figures and ' if not a.no_figures else ''}CSV in {a.out}")
 
 
