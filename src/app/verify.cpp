@@ -401,6 +401,16 @@ CaseSpec<2> swirl_case(bool quick) {
   return s;
 }
 
+/// The swirl with a smooth Gaussian blob instead of the cosine bell, whose second derivative
+/// jumps at its rim and limits every method's order there to about 2: what a consistent
+/// reconstruction of order 2 gains on a stretched set shows only on a smooth field.
+CaseSpec<2> swirl_smooth_case(bool quick) {
+  CaseSpec<2> s = swirl_case(quick);
+  s.name = "swirl_smooth";
+  s.c0 = Profile<2>{ProfileShape::gaussian, {0.5, 0.75}, 0.07, 1.0};  // 2e-3 of its peak at the wall y = 1
+  return s;
+}
+
 CaseSpec<3> deformation_case(bool) {
   CaseSpec<3> s;
   s.name = "deformation";
@@ -490,6 +500,10 @@ std::size_t run_verify(const VerifyOptions& options) {
     CaseRunner<2> r(swirl_case(options.quick), options, out, csv, rows);
     r.strongest_gradient_ = options.quick ? 0.05 : 0.2;
     r.run(perturbations);
+  }
+  {
+    CaseRunner<2> r(swirl_smooth_case(options.quick), options, out, csv, rows);
+    r.run({{"none", 0}});
   }
   {
     // The continuous point source against its exact steady solution (verify_point_source.hpp).

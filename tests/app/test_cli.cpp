@@ -114,6 +114,7 @@ TEST(Cli, VerifyQuickWritesTheTableAndShowsTheOrdering) {
   std::map<std::string, double> l2;
   std::map<std::string, std::map<std::size_t, double>> exact_field;  // "case method" -> resolution -> L2
   std::map<std::string, double> swirl_half;  // no error, T/2, finest quick resolution
+  std::map<std::string, std::map<std::size_t, double>> smooth_half;  // swirl_smooth at T/2: method -> n -> L2
   std::map<std::string, std::map<std::size_t, double>> point_source;  // method -> resolution -> L2
   std::string line;
   std::size_t rows = 0;
@@ -126,6 +127,7 @@ TEST(Cli, VerifyQuickWritesTheTableAndShowsTheOrdering) {
     if (f[0] == "swirl" && f[1] == "gradient" && f[7] == "128" && f[8] == "0.75") l2[f[4]] = std::stod(f[10]);
     if (f[0] == "swirl" && f[1] == "none" && f[7] == "128" && f[8] == "0.75") swirl_half[f[4]] = std::stod(f[10]);
     if (f[0] == "point_source" && f[1] == "none") point_source[f[4]][std::stoul(f[7])] = std::stod(f[10]);
+    if (f[0] == "swirl_smooth" && f[8] == "0.75") smooth_half[f[4]][std::stoul(f[7])] = std::stod(f[10]);
     if (f[1] == "none" && ((f[0] == "rotation" && f[8] == "1") || (f[0] == "swirl" && f[8] == "1.5")))
       exact_field[f[0] + " " + f[4]][std::stoul(f[7])] = std::stod(f[10]);
   }
@@ -148,6 +150,15 @@ TEST(Cli, VerifyQuickWritesTheTableAndShowsTheOrdering) {
     ASSERT_EQ(e.size(), 3u) << run;
     EXPECT_GT(std::log2(std::next(e.begin())->second / e.rbegin()->second), 2.8) << run;
   }
+  // And on the swirl at T/2, where the particles are stretched, with the smooth Gaussian blob
+  // (the cosine bell's rim limits every method to about 2): third order from 64 to 128 per axis
+  // (measured 3.19 with the Gaussian kernel, 3.25 with M4), while rsf stays near 2 (1.72).
+  for (const std::string m : {"mls2:gaussian:1.5", "mls2:m4:2.25"}) {
+    const auto& e = smooth_half[m];
+    ASSERT_EQ(e.size(), 3u) << m;
+    EXPECT_GT(std::log2(e.at(64) / e.at(128)), 2.8) << m;
+  }
+  EXPECT_LT(std::log2(smooth_half["rsf"].at(64) / smooth_half["rsf"].at(128)), 2.3);
   // The continuous point source against its exact steady solution: second order from 25 to 50
   // particles per unit length (measured 1.9 for rsf, 2.0 for mls2), mls2 within 1 % at 50
   // (measured 0.0056).
