@@ -90,7 +90,9 @@ int main(int argc, char** argv) {
   inspect->add_option("--write-divergence", inspect_options.write_divergence,
                       "Write divergence, vorticity and speed at cell centres of the first file (.vti or .vtr)");
   inspect->add_option("--format", inspect_options.read.format, "Format when the extension is ambiguous (default auto)");
-  inspect->add_option("--array", inspect_options.read.array, "VTK point array or OpenFOAM field (default U)");
+  inspect_options.read.array.clear();  // chosen from each file unless given
+  inspect->add_option("--array", inspect_options.read.array,
+                      "VTK point array or OpenFOAM field (default: U where present, else the only vector array)");
   inspect->add_option("--resample-shape", inspect_options.read.resample_shape,
                       "Nodes per axis for resampling unstructured meshes, NX,NY[,NZ] (default: from the mesh)")
       ->delimiter(',')

@@ -2,6 +2,8 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <optional>
+#include <utility>
 
 #include <fnmatch.h>
 
@@ -110,7 +112,7 @@ void read_field(const TableReader& t, CaseConfig& c, const fs::path& base) {
     f.frame_interval = t.has("frame_interval") ? t.positive("frame_interval") : 0.0;
     if ((f.pixel_size > 0) != (f.frame_interval > 0))
       throw t.error(f.pixel_size > 0 ? "frame_interval" : "pixel_size", "give both pixel_size and frame_interval");
-    f.array = t.string("array", "U");
+    f.array = t.string("array", "");
     f.davis_zero_is_invalid = t.boolean("davis_zero_is_invalid", true);
     f.invalid = t.choice("invalid", invalid_choices, InvalidNodes::error);
     // Noise and the projection change every node, holes included, which they would treat as
@@ -234,9 +236,22 @@ void read_concentration(const TableReader& t, ConcentrationConfig& c, int d, con
   }
 }
 
+/// `name[index]` of a --set key part, the element of an array of tables ([[inflow]]):
+/// (name, index), or (part, nullopt) for a plain name.
+std::pair<std::string, std::optional<std::size_t>> indexed_part(const std::string& part) {
+  const auto open = part.find('[');
+  if (open == std::string::npos || open == 0 || part.back() != ']') return {part, std::nullopt};
+  const std::string digits = part.substr(open + 1, part.size() - open - 2);
+  if (digits.empty() || !std::all_of(digits.begin(), digits.end(), [](char ch) { return ch >= '0' && ch <= '9'; }) ||
+      digits.size() > 9)
+    return {part, std::nullopt};
+  return {part.substr(0, open), std::stoul(digits)};
+}
+
 /// Applies `section.key=value` overrides from the command line to the parsed file. The value
 /// is TOML (`0.5`, `true`, `[1, 2]`, `"text"`); anything that does not parse as TOML is taken
-/// as a string, so `reconstruction.method=rsf+relax` needs no quotes.
+/// as a string, so `reconstruction.method=rsf+relax` needs no quotes. A part `name[i]` is
+/// element i (from 0) of the array of tables `[[name]]`: `inflow[0].spacing=0.05`.
 void apply_overrides(toml::table& root, const std::vector<std::string>& overrides) {
   for (const std::string& item : overrides) {
     const auto eq = item.find('=');
@@ -252,12 +267,32 @@ void apply_overrides(toml::table& root, const std::vector<std::string>& override
     }
     if (std::any_of(path.begin(), path.end(), [](const std::string& s) { return s.empty(); }))
       throw ConfigError(fmt::format("--set {}: empty part in the key '{}'", item, key));
+    if (indexed_part(path.back()).second)
+      throw ConfigError(fmt::format("--set {}: '{}' is a whole table; set one of its keys, as {}.spacing", item,
+                                    path.back(), key.substr(0, eq)));
     toml::table* table = &root;
     for (std::size_t k = 0; k + 1 < path.size(); ++k) {
-      toml::node* node = table->get(path[k]);
-      if (!node) node = table->insert(path[k], toml::table{}).first->second.as_table();
+      const auto [name, index] = indexed_part(path[k]);
+      toml::node* node = table->get(name);
+      if (index) {
+        toml::array* list = node ? node->as_array() : nullptr;
+        if (!list || !list->is_array_of_tables())
+          throw ConfigError(fmt::format("--set {}: '{}' is not an array of tables ([[{}]]) in the case file", item,
+                                        name, name));
+        if (*index >= list->size())
+          throw ConfigError(fmt::format("--set {}: the case file has {} [[{}]] table(s), so the index is 0 to {}; "
+                                        "got {}",
+                                        item, list->size(), name, list->size() - 1, *index));
+        table = list->get(*index)->as_table();
+        continue;
+      }
+      if (!node) node = table->insert(name, toml::table{}).first->second.as_table();
+      if (node->is_array_of_tables())
+        throw ConfigError(fmt::format("--set {}: '{}' is an array of tables ([[{}]]); address one of them as "
+                                      "{}[0].{} (from 0)",
+                                      item, name, name, name, path[k + 1]));
       if (!node->is_table())
-        throw ConfigError(fmt::format("--set {}: '{}' is not a table in the case file", item, path[k]));
+        throw ConfigError(fmt::format("--set {}: '{}' is not a table in the case file", item, name));
       table = node->as_table();
     }
     toml::table parsed;

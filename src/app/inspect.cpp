@@ -110,6 +110,14 @@ json inspect_file(const std::string& path, const std::vector<io::VectorFieldData
 
 std::string text_report(const json& j) {
   std::string t = fmt::format("{}\n  format      {}\n", j["file"].get<std::string>(), j["format"].get<std::string>());
+  if (j.contains("array") && !j["array"].is_null()) {
+    std::string present;
+    for (const auto& a : j["point_arrays"])
+      present += fmt::format("{}{} ({})", present.empty() ? "" : ", ", a["name"].get<std::string>(),
+                             a["components"].get<int>());
+    t += fmt::format("  array       {} ({}{})\n", j["array"].get<std::string>(), j["array_reason"].get<std::string>(),
+                     present.empty() ? "" : "; point arrays: " + present);
+  }
   const auto& g = j["grid"];
   std::string shape, extent, spacing;
   for (std::size_t a = 0; a < g["shape"].size(); ++a) {
@@ -151,9 +159,19 @@ std::string run_inspect(const InspectOptions& options) {
   for (std::size_t k = 0; k < options.files.size(); ++k) {
     const auto& path = options.files[k];
     auto* later = k == 0 ? &write_divergence : nullptr;
-    const io::VelocitySnapshots read = io::read_velocity_file_any(path, options.read);  // one read
-    all.push_back(read.dimension == 2 ? inspect_file<2>(path, read.in_2d, options, later)
-                                      : inspect_file<3>(path, read.in_3d, options, later));
+    // The velocity array chosen once, so that the report can say which and why.
+    const io::VelocityArray array = io::velocity_array(path, options.read);
+    io::ReadOptions read_options = options.read;
+    if (!array.name.empty()) read_options.array = array.name;
+    const io::VelocitySnapshots read = io::read_velocity_file_any(path, read_options);  // one read
+    json j = read.dimension == 2 ? inspect_file<2>(path, read.in_2d, options, later)
+                                 : inspect_file<3>(path, read.in_3d, options, later);
+    j["array"] = array.name.empty() ? json(nullptr) : json(array.name);
+    j["array_reason"] = array.reason.empty() ? json(nullptr) : json(array.reason);
+    json names = json::array();
+    for (const auto& a : array.arrays) names.push_back({{"name", a.name}, {"components", a.components}});
+    j["point_arrays"] = names;  // when they were looked at to choose
+    all.push_back(std::move(j));
   }
   if (write_divergence) write_divergence();
   std::string out;

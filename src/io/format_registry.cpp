@@ -78,12 +78,50 @@ VelocitySnapshots in_range(VelocitySnapshots s, const SnapshotRange& range, cons
 
 // --- VTK and OpenFOAM ---------------------------------------------------------------------
 
-VtkFieldOptions vtk_options(const ReadOptions& o) {
+VtkFieldOptions vtk_options_as_given(const ReadOptions& o);
+
+/// The velocity among a VTK file's or OpenFOAM case's point arrays (velocity_array).
+VelocityArray choose_among(const std::string& path, const std::vector<ArrayInfo>& arrays) {
+  std::vector<const ArrayInfo*> vectors;
+  std::string present;
+  for (const ArrayInfo& a : arrays) {
+    if (a.name == "U") return {"U", "the default 'U'", arrays};
+    if (a.components == 2 || a.components == 3) vectors.push_back(&a);
+    present += fmt::format("{}{} ({} component{})", present.empty() ? "" : ", ", a.name, a.components,
+                           a.components == 1 ? "" : "s");
+  }
+  if (vectors.size() == 1) return {vectors.front()->name, "the file's only vector point array", arrays};
+  if (vectors.empty())
+    throw IoError(fmt::format("{}: no vector point array (2 or 3 components) to read as the velocity; arrays "
+                              "present: {}",
+                              path, present.empty() ? std::string("none") : present));
+  std::string names;
+  for (const ArrayInfo* a : vectors) names += fmt::format("{}'{}'", names.empty() ? "" : ", ", a->name);
+  throw IoError(fmt::format("{}: which point array is the velocity? vector arrays present: {}; name one (the case's "
+                            "field.array, inspect's --array)",
+                            path, names));
+}
+
+/// velocity_array for a VTK file or OpenFOAM case: the arrays from the probe (headers, or the
+/// mesh without its arrays).
+VelocityArray choose_vtk_array(const std::string& path, const ReadOptions& o) {
+  if (!o.array.empty()) return {o.array, "as asked", {}};
+  return choose_among(path, probe_vtk_field(path, vtk_options_as_given(o)).arrays);
+}
+
+VtkFieldOptions vtk_options_as_given(const ReadOptions& o) {
   VtkFieldOptions v;
   v.array = o.array;
   v.resample_shape = o.resample_shape;
   v.dimension = o.dimension;
   v.time = o.time;
+  return v;
+}
+
+/// The options with the velocity array chosen where none was asked for (velocity_array).
+VtkFieldOptions vtk_options(const std::string& path, const ReadOptions& o) {
+  VtkFieldOptions v = vtk_options_as_given(o);
+  if (v.array.empty()) v.array = choose_vtk_array(path, o).name;
   return v;
 }
 
@@ -99,18 +137,22 @@ VelocityFormat vtk_format(std::string name, std::vector<std::string> extensions,
       return lower_extension(path) == ext && !is_openfoam_path(path);
     };
   }
-  f.probe = [](const std::string& path, const ReadOptions& o) { return probe_vtk_field(path, vtk_options(o)); };
+  f.probe = [](const std::string& path, const ReadOptions& o) {
+    FieldMetadata m = probe_vtk_field(path, vtk_options_as_given(o));
+    if (o.array.empty()) m.velocity = choose_among(path, m.arrays).name;  // from this probe: no second one
+    return m;
+  };
   f.probe_dimension = [](const std::string& path, const ReadOptions& o) {
-    return vtk_field_dimension(path, vtk_options(o));
+    return vtk_field_dimension(path, vtk_options_as_given(o));  // the geometry: no array needed
   };
   f.read_2d = [](const std::string& path, const ReadOptions& o) {
-    return in_range<2>(one(read_vtk_field<2>(path, vtk_options(o))), o.snapshots, path);
+    return in_range<2>(one(read_vtk_field<2>(path, vtk_options(path, o))), o.snapshots, path);
   };
   f.read_3d = [](const std::string& path, const ReadOptions& o) {
-    return in_range<3>(one(read_vtk_field<3>(path, vtk_options(o))), o.snapshots, path);
+    return in_range<3>(one(read_vtk_field<3>(path, vtk_options(path, o))), o.snapshots, path);
   };
   f.read_any = [](const std::string& path, const ReadOptions& o) {
-    return in_range(read_vtk_field_any(path, vtk_options(o)), o.snapshots, path);
+    return in_range(read_vtk_field_any(path, vtk_options(path, o)), o.snapshots, path);
   };
   return f;
 }
@@ -237,6 +279,13 @@ const VelocityFormat& format_of(const std::string& path, const ReadOptions& opti
   const VelocityFormat* f = find_velocity_format(piv);
   PARTRANS_REQUIRE(f, IoError, fmt::format("{}: PIV format '{}' has no reader", path, piv));
   return *f;
+}
+
+VelocityArray velocity_array(const std::string& path, const ReadOptions& options) {
+  const VelocityFormat& f = format_of(path, options);
+  static constexpr std::array<std::string_view, 6> vtk_names = {"vti", "vtr", "vts", "vtk", "vtu", "openfoam"};
+  if (std::find(vtk_names.begin(), vtk_names.end(), f.name) == vtk_names.end()) return {};
+  return choose_vtk_array(path, options);
 }
 
 }  // namespace partrans::io

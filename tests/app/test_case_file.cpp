@@ -333,22 +333,54 @@ TEST(CaseFile, CommandLineSettingsReplaceAndAddKeys) {
   EXPECT_FALSE(c.output.particles);
 }
 
+namespace {
+
+/// The ConfigError of reading `path` with the one --set `setting` (empty when it reads).
+std::string override_error(const std::string& path, const std::string& setting) {
+  try {
+    read_case_file(path, {setting});
+  } catch (const ConfigError& e) {
+    return e.what();
+  }
+  return {};
+}
+
+}  // namespace
+
 TEST(CaseFile, CommandLineSettingsAreCheckedLikeTheFile) {
   TempDir dir;
   const auto path = dir.file("case.toml", small_swirl_case());
-  auto message = [&](const std::string& setting) {
-    try {
-      read_case_file(path, {setting});
-    } catch (const ConfigError& e) {
-      return std::string(e.what());
-    }
-    return std::string();
-  };
+  auto message = [&](const std::string& setting) { return override_error(path, setting); };
   EXPECT_THAT(message("reconstruction.methd=rsf"), HasSubstr("unknown key 'methd' in [reconstruction]"));
   EXPECT_THAT(message("reconstruction.method=best"), HasSubstr("reconstruction.method"));
   EXPECT_THAT(message("reconstruction"), HasSubstr("--set reconstruction: expected KEY=VALUE"));
   EXPECT_THAT(message("time.dt.x=1"), HasSubstr("'dt' is not a table"));
   EXPECT_THAT(message("time..dt=1"), HasSubstr("empty part"));
+}
+
+TEST(CaseFile, CommandLineSettingsReachArraysOfTables) {
+  TempDir dir;
+  const auto patch = [](const char* face, const char* center, const char* size, int c) {
+    return fmt::format("\n[[inflow]]\nface = \"{}\"\ncenter = {}\nsize = {}\nspacing = 0.05\nconcentration = {}\n", face,
+                       center, size, c);
+  };
+  const std::string two_patches =
+      small_swirl_case() + patch("xmin", "[0, 0.5]", "[0, 0.5]", 1) + patch("ymin", "[0.5, 0]", "[0.5, 0]", 0);
+  const auto path = dir.file("case.toml", two_patches);
+  const auto c = read_case_file(path, {"inflow[1].spacing=0.02", "inflow[0].concentration=0.5"});
+  ASSERT_EQ(c.inflow.size(), 2u);
+  EXPECT_DOUBLE_EQ(c.inflow[0].spacing, 0.05);
+  EXPECT_DOUBLE_EQ(c.inflow[1].spacing, 0.02);
+  EXPECT_DOUBLE_EQ(c.inflow[0].concentration, 0.5);
+  auto message = [&](const std::string& setting) { return override_error(path, setting); };
+  // Each message names the --set item, not the case file, since the key came from the command line.
+  EXPECT_THAT(message("inflow.spacing=0.1"),
+              HasSubstr("--set inflow.spacing=0.1: 'inflow' is an array of tables ([[inflow]]); address one of "
+                        "them as inflow[0].spacing"));
+  EXPECT_THAT(message("inflow[2].spacing=0.1"), HasSubstr("has 2 [[inflow]] table(s), so the index is 0 to 1; got 2"));
+  EXPECT_THAT(message("time[0].dt=0.1"), HasSubstr("'time' is not an array of tables"));
+  EXPECT_THAT(message("inflow[0]=1"), HasSubstr("'inflow[0]' is a whole table"));
+  EXPECT_THAT(message("inflow[0].spacng=0.1"), HasSubstr("unknown key 'spacng'"));
 }
 
 namespace {

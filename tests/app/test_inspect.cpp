@@ -113,3 +113,54 @@ TEST(Inspect, UnknownFormatNamesTheFileAndTheKnownFormats) {
     EXPECT_THAT(e.what(), HasSubstr("unknown format 'fortran'; known formats: vti, vtr, vts, vtk, vtu, openfoam, netcdf, tsi"));
   }
 }
+
+TEST(Inspect, SaysWhichArrayItReadAndChoosesTheOnlyVectorArray) {
+  TempDir dir;
+  const Grid<2> grid = Grid<2>::uniform({{0, 0}, {1, 1}}, {5, 5});
+  std::vector<double> u(grid.node_count() * 2, 1.0), w(grid.node_count() * 2, 2.0), p(grid.node_count(), 3.0);
+  const auto one = (dir.path() / "one.vti").string(), two = (dir.path() / "two.vti").string(),
+             with_u = (dir.path() / "with_u.vti").string(), none = (dir.path() / "none.vti").string();
+  io::write_grid<2>(one, grid, {{"p", &p, 1}, {"velocity", &u, 2}});
+  io::write_grid<2>(two, grid, {{"velocity", &u, 2}, {"wind", &w, 2}});
+  io::write_grid<2>(with_u, grid, {{"wind", &w, 2}, {"U", &u, 2}});
+  io::write_grid<2>(none, grid, {{"p", &p, 1}});
+  auto run = [](const std::string& file, const std::string& array = "") {
+    app::InspectOptions o;
+    o.files = {file};
+    o.read.array = array;
+    return o;
+  };
+  // The only vector array, said so in the JSON and the text, with the arrays present.
+  const auto j = inspect_json(run(one)).at(0);
+  EXPECT_EQ(j["array"], "velocity");
+  EXPECT_EQ(j["array_reason"], "the file's only vector point array");
+  EXPECT_EQ(j["point_arrays"].size(), 2u);
+  EXPECT_DOUBLE_EQ(j["values"]["u"]["max"].get<double>(), 1.0);
+  ::testing::internal::CaptureStdout();
+  app::run_inspect(run(one));
+  const std::string text = ::testing::internal::GetCapturedStdout();
+  EXPECT_THAT(text, HasSubstr("array       velocity (the file's only vector point array; point arrays: p (1), "
+                              "velocity (3))"));
+  // U wins where it is present (OpenFOAM's name, the former default); an array asked for is read.
+  EXPECT_EQ(inspect_json(run(with_u)).at(0)["array"], "U");
+  const auto asked = inspect_json(run(two, "wind")).at(0);
+  EXPECT_EQ(asked["array"], "wind");
+  EXPECT_EQ(asked["array_reason"], "as asked");
+  EXPECT_DOUBLE_EQ(asked["values"]["u"]["max"].get<double>(), 2.0);
+  // Several vector arrays and no U, or none: the file and the candidates, and what to do.
+  auto error = [&](const std::string& file) {
+    std::string message;
+    ::testing::internal::CaptureStdout();
+    try {
+      app::run_inspect(run(file));
+    } catch (const IoError& e) {
+      message = e.what();
+    }
+    ::testing::internal::GetCapturedStdout();
+    return message;
+  };
+  EXPECT_THAT(error(two), HasSubstr(two + ": which point array is the velocity? vector arrays present: 'velocity', "
+                                          "'wind'; name one (the case's field.array, inspect's --array)"));
+  EXPECT_THAT(error(none), HasSubstr(none + ": no vector point array (2 or 3 components) to read as the velocity; "
+                                            "arrays present: p (1 component)"));
+}

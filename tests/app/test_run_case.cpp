@@ -183,6 +183,11 @@ TEST(RunCase, VelocityFileChecks) {
   // Without the named array.
   EXPECT_THAT(failure_of<IoError>(dir, replace(vtk_case, "file = \"u.vti\"", "file = \"u.vti\"\narray = \"velocity\"")),
               HasSubstr("no point array 'velocity'"));
+  // Without field.array: the file's only vector array, whatever its name, the same answer.
+  std::vector<double> p(grid.node_count(), 1.0);
+  io::write_grid<2>((dir.path() / "v.vti").string(), grid, {{"p", &p, 1}, {"velocity", &u, 2}});
+  const auto chosen = run_text(dir, replace(vtk_case, "file = \"u.vti\"", "file = \"v.vti\""), "chosen");
+  EXPECT_EQ(chosen.outflow, s.outflow);
   // With a NaN.
   u[2 * 17 + 1] = std::numeric_limits<double>::quiet_NaN();
   io::write_grid<2>((dir.path() / "u.vti").string(), grid, {{"U", &u, 2}});

@@ -574,3 +574,28 @@ TEST(MeshReadOnce, ResampleShapeTakesTheBoxFromTheMeshInMemory) {
   EXPECT_THAT([&] { (void)read_velocity_file<3>(path, o); },
               ThrowsMessage<ConfigError>(HasSubstr("resample shape has 2 entries, expected 3")));
 }
+
+TEST(VelocityArray, ChosenFromTheFileWhenNoneIsAsked) {
+  TempFolder dir;
+  const auto grid = Grid<2>::uniform({{0, 0}, {1, 1}}, {4, 3});
+  std::vector<double> u(grid.node_count() * 2, 1.5), p(grid.node_count(), 3.0);
+  write_grid<2>(dir.file("flow.vti"), grid, {{"p", &p, 1}, {"velocity", &u, 2}});
+  ReadOptions chosen;
+  chosen.array.clear();
+  const VelocityArray a = velocity_array(dir.file("flow.vti"), chosen);
+  EXPECT_EQ(a.name, "velocity");
+  EXPECT_EQ(a.reason, "the file's only vector point array");
+  EXPECT_THAT(a.arrays, ElementsAre(ArrayInfo{"p", 1}, ArrayInfo{"velocity", 3}));
+  // The probe names it from its own look at the header (one probe, not two), and the read takes it.
+  const auto probed = reads_of([&] { EXPECT_EQ(probe_velocity_file(dir.file("flow.vti"), chosen).velocity, "velocity"); });
+  EXPECT_EQ(probed.data, 0u);
+  const auto read = read_velocity_file<2>(dir.file("flow.vti"), chosen);
+  ASSERT_EQ(read.size(), 1u);
+  EXPECT_DOUBLE_EQ(read[0].values[0], 1.5);
+  EXPECT_THAT(read[0].source, HasSubstr("'velocity'"));
+  // Asked for: as asked, nothing probed. The library's default is still U.
+  EXPECT_EQ(velocity_array(dir.file("flow.vti"), ReadOptions{}).reason, "as asked");
+  EXPECT_EQ(ReadOptions{}.array, "U");
+  // PIV exports have no named array.
+  EXPECT_TRUE(velocity_array(kPiv + "insight_soapfilm.vec", chosen).name.empty());
+}

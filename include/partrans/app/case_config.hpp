@@ -116,7 +116,7 @@ struct FieldConfig {
   std::vector<std::size_t> resample_shape;  ///< for unstructured meshes
   double pixel_size = 0;           ///< length of a pixel, in case.length_unit (PIV in px)
   double frame_interval = 0;       ///< time between PIV frames, in case.time_unit
-  std::string array = "U";
+  std::string array;  ///< the velocity array; empty: chosen by the reader (io::velocity_array)
   bool davis_zero_is_invalid = true;  ///< DaVis text exports: exact (0, 0) vectors are invalid
   InvalidNodes invalid = InvalidNodes::error;  ///< holes of the files, and the `missing` vectors
   // both

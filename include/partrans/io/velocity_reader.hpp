@@ -28,7 +28,9 @@ struct SnapshotRange {
 
 struct ReadOptions {
   std::string format = "auto";  ///< one of velocity_formats(), or "auto"
-  std::string array = "U";      ///< VTK point array / OpenFOAM field of the velocity
+  /// VTK point array / OpenFOAM field of the velocity; empty: chosen from the file
+  /// (velocity_array), at the cost of one probe of its header or mesh before the read
+  std::string array = "U";
   /// Nodes per axis of the grid an unstructured mesh (.vtu, OpenFOAM, curvilinear .vts) is
   /// resampled onto, over the mesh's bounding box; empty: a default derived from the mesh.
   std::vector<std::size_t> resample_shape;
@@ -39,6 +41,19 @@ struct ReadOptions {
   std::optional<double> time;   ///< OpenFOAM: the time step to read (the latest when absent)
   SnapshotRange snapshots;      ///< which snapshots read_velocity_file returns (the probe sees all)
 };
+
+/// The velocity array of a VTK file or OpenFOAM case, and why it is the one.
+struct VelocityArray {
+  std::string name;    ///< empty for the formats whose velocity is not a named array (PIV, NetCDF)
+  std::string reason;  ///< "as asked", "the default 'U'", "the file's only vector point array"
+  std::vector<ArrayInfo> arrays;  ///< the file's point arrays, when they were probed to choose
+};
+
+/// The array read_velocity_file takes as the velocity: options.array when given; else "U"
+/// (OpenFOAM's name) where the file has it; else the file's only vector point array (2 or 3
+/// components), from its header. IoError naming the file and listing the candidates when
+/// there are several vector arrays and none is "U", or none at all.
+VelocityArray velocity_array(const std::string& path, const ReadOptions& options);
 
 /// The format names accepted by ReadOptions::format.
 std::vector<std::string> velocity_formats();
