@@ -130,6 +130,7 @@ VelocityFormat vtk_format(std::string name, std::vector<std::string> extensions,
   f.name = std::move(name);
   f.extensions = std::move(extensions);
   f.doc = std::move(doc);
+  f.named_array = true;
   if (f.name == "openfoam") {
     f.sniff = is_openfoam_path;
   } else {
@@ -282,9 +283,7 @@ const VelocityFormat& format_of(const std::string& path, const ReadOptions& opti
 }
 
 VelocityArray velocity_array(const std::string& path, const ReadOptions& options) {
-  const VelocityFormat& f = format_of(path, options);
-  static constexpr std::array<std::string_view, 6> vtk_names = {"vti", "vtr", "vts", "vtk", "vtu", "openfoam"};
-  if (std::find(vtk_names.begin(), vtk_names.end(), f.name) == vtk_names.end()) return {};
+  if (!format_of(path, options).named_array) return {};
   return choose_vtk_array(path, options);
 }
 

@@ -40,7 +40,9 @@ from vtk.util import numpy_support
 
 here = Path(__file__).resolve().parent
 sys.path.insert(0, str(here.parent))
-from compare import PLANES_X, plane_index, relative_l2, trajectory  # noqa: E402
+sys.path.insert(0, str(here))
+from compare import PLANES_X, plane_index, trajectory  # noqa: E402
+from sample_openfoam import write_image  # noqa: E402
 
 TRACERS = ("c_D0.01", "c_D0.001")
 ORDER_RANGE = (0.1, 8.0)
@@ -119,24 +121,6 @@ def estimate(cs, h):
     return d, p, c * h[-1] ** p, residual, departure
 
 
-def write_vti(path: Path, image, arrays):
-    out = vtk.vtkImageData()
-    out.CopyStructure(image)
-    for name, values in arrays.items():
-        v = numpy_support.numpy_to_vtk(np.ascontiguousarray(values, dtype=np.float32), deep=True,
-                                       array_type=vtk.VTK_FLOAT)
-        v.SetName(name)
-        out.GetPointData().AddArray(v)
-    w = vtk.vtkXMLImageDataWriter()
-    w.SetFileName(str(path))
-    w.SetInputData(out)
-    w.SetDataModeToAppended()
-    w.EncodeAppendedDataOff()
-    w.SetCompressorTypeToZLib()
-    if not w.Write():
-        raise SystemExit(f"{path}: cannot write")
-
-
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("meshes", nargs="+", metavar="N=FILE.vti")
@@ -206,7 +190,7 @@ def main():
     arrays = dict(data[-1])
     for tracer, c in extrapolated.items():
         arrays[f"{tracer}_extrapolated"] = c.transpose(2, 1, 0).reshape(-1)
-    write_vti(a.out / "jet_reference.vti", images[-1], arrays)
+    write_image(a.out / "jet_reference.vti", images[-1], arrays)
 
     keys = list(rows[0].keys())
     with open(a.out / "reference.csv", "w", newline="") as f:

@@ -54,6 +54,26 @@ def probe(mesh, image, array):
     return numpy_support.vtk_to_numpy(out.GetPointData().GetArray(array)).astype(np.float32)
 
 
+def write_image(path: Path, image, arrays):
+    """Writes `arrays` ({name: point values, x fastest}) on the structure of `image` as a .vti:
+    float32, zlib-compressed appended data."""
+    out = vtk.vtkImageData()
+    out.CopyStructure(image)
+    for name, values in arrays.items():
+        v = numpy_support.numpy_to_vtk(np.ascontiguousarray(values, dtype=np.float32), deep=True,
+                                       array_type=vtk.VTK_FLOAT)
+        v.SetName(name)
+        out.GetPointData().AddArray(v)
+    w = vtk.vtkXMLImageDataWriter()
+    w.SetFileName(str(path))
+    w.SetInputData(out)
+    w.SetDataModeToAppended()
+    w.EncodeAppendedDataOff()
+    w.SetCompressorTypeToZLib()
+    if not w.Write():
+        raise SystemExit(f"{path}: cannot write")
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("out", type=Path)
@@ -72,8 +92,6 @@ def main():
     image.SetOrigin(*lower.tolist())
     image.SetSpacing(*spacing.tolist())
 
-    result = vtk.vtkImageData()
-    result.CopyStructure(image)
     mesh, t = read_latest(a.flow, "U")
     arrays = {"velocity": probe(mesh, image, "U")}
     print(f"{a.flow}: U at iteration {t:g}")
@@ -82,20 +100,8 @@ def main():
         mesh, t = read_latest(Path(case), "T")
         arrays[name] = probe(mesh, image, "T")
         print(f"{case}: T at {t:g} -> {name}")
-    for name, values in arrays.items():
-        v = numpy_support.numpy_to_vtk(values, deep=True, array_type=vtk.VTK_FLOAT)
-        v.SetName(name)
-        result.GetPointData().AddArray(v)
-
     a.out.parent.mkdir(parents=True, exist_ok=True)
-    w = vtk.vtkXMLImageDataWriter()
-    w.SetFileName(str(a.out))
-    w.SetInputData(result)
-    w.SetDataModeToAppended()
-    w.EncodeAppendedDataOff()
-    w.SetCompressorTypeToZLib()
-    if not w.Write():
-        raise SystemExit(f"{a.out}: cannot write")
+    write_image(a.out, image, arrays)
     print(f"{a.out}: {dims[0]} x {dims[1]} x {dims[2]} nodes, spacing {spacing[0]:.4g}, "
           f"{a.out.stat().st_size / 1e6:.1f} MB")
 

@@ -41,6 +41,9 @@ struct VelocityFormat {
   std::string doc;                      ///< one line: what the format is
   /// 2 when every file of the format is 2D (PIV exports), 0 when the file says.
   int dimension = 0;
+  /// Whether the velocity is a named point array (VTK, OpenFOAM), which velocity_array chooses
+  /// where ReadOptions::array is empty.
+  bool named_array = false;
   /// Whether `path` looks like this format: its extension, name or first bytes (cheap, never
   /// throws). "auto" takes the first format of the table whose sniff accepts the file.
   std::function<bool(const std::string& path)> sniff;

@@ -413,6 +413,20 @@ TYPED_TEST(Diffusion, PseWithZeroDiffusivityChangesNothing) {
   expect_same_bits(direct, ps);
 }
 
+/// The largest relative change of a weight from `before` to `after`, after checking that each
+/// particle's concentration moved with its weight, Delta c_p = Delta Gamma_p / V_p.
+template <int D>
+double largest_weight_change_with_c_following(const ParticleStore<D>& before, const ParticleStore<D>& after) {
+  double moved = 0;
+  for (std::size_t p = 0; p < after.size(); ++p) {
+    moved = std::max(moved, std::abs(after.weight[p] - before.weight[p]) / before.weight[p]);
+    EXPECT_NEAR(after.concentration[p] - before.concentration[p],
+                (after.weight[p] - before.weight[p]) / std::exp(after.log_volume[p]), 1e-12)
+        << "particle " << p;
+  }
+  return moved;
+}
+
 // An irregular cloud with scattered volumes, periodic along x: the total weight changes by
 // less than 1e-13 relative (pair terms cancel bit for bit; only the per-particle sums round),
 // and c_p moves with the weight.
@@ -429,13 +443,7 @@ TEST(Pse, ConservesTheTotalOnAnIrregularCloud) {
   std::printf("[   info   ] mass change %.2e relative (returned %.2e)\n", (m1 - m0) / m0, change / m0);
   EXPECT_LT(std::abs(m1 - m0), 1e-13 * m0);
   EXPECT_LT(std::abs(change), 1e-13 * m0);
-  double moved = 0;
-  for (std::size_t p = 0; p < ps.size(); ++p) {
-    moved = std::max(moved, std::abs(ps.weight[p] - before.weight[p]) / before.weight[p]);
-    EXPECT_NEAR(ps.concentration[p] - before.concentration[p],
-                (ps.weight[p] - before.weight[p]) / std::exp(ps.log_volume[p]), 1e-12);
-  }
-  EXPECT_GT(moved, 1e-3);  // the exchange did something
+  EXPECT_GT(largest_weight_change_with_c_following(before, ps), 1e-3);  // the exchange did something
 }
 
 // A uniform concentration is a steady state of the exchange whatever the volumes: with
@@ -576,13 +584,7 @@ TYPED_TEST(Diffusion, PseVolumeWidthConservesTheTotalAcrossTwoLattices) {
               (m1 - m0) / m0, change / m0);
   EXPECT_LT(std::abs(m1 - m0), 1e-13 * m0);
   EXPECT_LT(std::abs(change - (m1 - m0)), 1e-13 * m0);
-  double moved = 0;
-  for (std::size_t p = 0; p < ps.size(); ++p) {
-    moved = std::max(moved, std::abs(ps.weight[p] - before.weight[p]) / before.weight[p]);
-    ASSERT_NEAR(ps.concentration[p] - before.concentration[p],
-                (ps.weight[p] - before.weight[p]) / std::exp(ps.log_volume[p]), 1e-12);
-  }
-  EXPECT_GT(moved, 1e-4);  // the exchange did something
+  EXPECT_GT(largest_weight_change_with_c_following(before, ps), 1e-4);  // the exchange did something
 }
 
 // 1 and 3 threads: the same bits with volume widths, through the transport step (walls, a

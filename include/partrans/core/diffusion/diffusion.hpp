@@ -123,6 +123,24 @@ struct PseWidthClass {
   CellList<D> cells;
 };
 
+/// x_p - x_q for PSE's pair (p, q) found by the query of the periodic image `shift` of p:
+/// along periodic axes the minimum image dx - L nearbyint(dx / L). False when that image is
+/// another query's, so that each neighbour is taken once.
+template <int D>
+inline bool pse_displacement(const Vec<D>& xp, const ParticleStore<D>& particles, std::size_t q, const Box<D>& domain,
+                             const std::array<bool, D>& periodic, const std::array<int, D>& shift, Vec<D>& dx) {
+  for (int a = 0; a < D; ++a) {
+    dx[a] = xp[a] - particles.position[a][q];
+    if (periodic[a]) {
+      const double L = domain.extent(a);
+      const double k = std::nearbyint(dx[a] / L);
+      if (-k != shift[a]) return false;
+      dx[a] -= L * k;
+    }
+  }
+  return true;
+}
+
 }  // namespace detail
 
 /// Scratch space of pse_exchange, kept by the caller between calls so that they reuse it.
@@ -334,15 +352,7 @@ double pse_exchange(ParticleStore<D>& particles, const Box<D>& domain,
         cells.for_each_near(xs, radius, [&](std::size_t q) {
           if (q == p) return;
           Vec<D> dx;
-          for (int a = 0; a < D; ++a) {
-            dx[a] = xp[a] - particles.position[a][q];
-            if (periodic[a]) {
-              const double L = domain.extent(a);
-              const double k = std::nearbyint(dx[a] / L);
-              if (-k != shift[a]) return;  // this image is taken in another query
-              dx[a] -= L * k;
-            }
-          }
+          if (!detail::pse_displacement<D>(xp, particles, q, domain, periodic, shift, dx)) return;
           const double eta = PseKernel::value<D>(dx, epsilon);
           if (eta == 0) return;
           s += (vp * particles.weight[q] - volume[q] * gp) * eta;
@@ -414,15 +424,7 @@ double pse_exchange(ParticleStore<D>& particles, const Box<D>& domain,
             const std::size_t q = c.index[j];
             if (q == p) return;
             Vec<D> dx;
-            for (int a = 0; a < D; ++a) {
-              dx[a] = xp[a] - particles.position[a][q];
-              if (periodic[a]) {
-                const double L = domain.extent(a);
-                const double m = std::nearbyint(dx[a] / L);
-                if (-m != shift[a]) return;  // this image is taken in another query
-                dx[a] -= L * m;
-              }
-            }
+            if (!detail::pse_displacement<D>(xp, particles, q, domain, periodic, shift, dx)) return;
             const double epq = 0.5 * (ep + eps[q]);  // the same bits from q's side
             const double e2 = epq * epq;
             // Most candidates lie beyond the support: rejected without a division (a test on
